@@ -1,0 +1,1 @@
+"""amslam_exploration."""
