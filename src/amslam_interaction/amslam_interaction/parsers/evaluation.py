@@ -1,0 +1,100 @@
+"""Accuracy of the parsers (learned, or the keyword baseline) on labelled trajectories.
+
+Subgoal metrics are over every aligned instruction; target metrics over the GotoLocation ones
+(ground-truth navigation subgoals), with the instruction and the next one as input.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from typing import Any, Protocol
+
+from .baseline import KeywordParser
+from .labels import NAVIGATION, SubgoalExample, TargetExample
+from .inference import InstructionParser
+
+METRIC_KEYS: tuple[str, ...] = (
+    'subgoal_nav_accuracy', 'subgoal_type_accuracy', 'target_accuracy', 'container_accuracy',
+    'target_and_container_accuracy',
+)
+
+
+class Predictor(Protocol):
+    def subgoals(self, texts: Sequence[str]) -> list[tuple[bool, str]]: ...
+    def targets(self, texts: Sequence[str], next_texts: Sequence[str]
+                ) -> list[tuple[str, str]]: ...
+
+
+class LearnedPredictor:
+    """(is_navigation, type) and (target, container) from the trained parsers."""
+
+    def __init__(self, parser: InstructionParser) -> None:
+        self.parser = parser
+
+    def subgoals(self, texts: Sequence[str]) -> list[tuple[bool, str]]:
+        return [(nav[0] == NAVIGATION, kind[0]) for nav, kind in self.parser.subgoal.predict(texts)]
+
+    def targets(self, texts: Sequence[str], next_texts: Sequence[str]
+                ) -> list[tuple[str, str]]:
+        return [(target[0], container[0])
+                for container, target in self.parser.target.predict(texts, next_texts)]
+
+
+class BaselinePredictor:
+    """The same from keyword matching."""
+
+    def __init__(self, keywords: KeywordParser) -> None:
+        self.keywords = keywords
+
+    def subgoals(self, texts: Sequence[str]) -> list[tuple[bool, str]]:
+        kinds = [self.keywords.subgoal_type(t) for t in texts]
+        return [(k == NAVIGATION, k) for k in kinds]
+
+    def targets(self, texts: Sequence[str], next_texts: Sequence[str]
+                ) -> list[tuple[str, str]]:
+        return [self.keywords.target(t, n) for t, n in zip(texts, next_texts, strict=True)]
+
+
+def _mean(flags: Sequence[bool]) -> float:
+    return sum(flags) / len(flags) if flags else float('nan')
+
+
+def subgoal_metrics(predictor: Predictor, rows: Sequence[SubgoalExample]) -> dict[str, float]:
+    preds = predictor.subgoals([r.text for r in rows])
+    return {
+        'subgoal_nav_accuracy': _mean([p[0] == r.is_navigation for p, r in zip(preds, rows)]),
+        'subgoal_type_accuracy': _mean([p[1] == r.subgoal_type for p, r in zip(preds, rows)]),
+    }
+
+
+def target_metrics(predictor: Predictor, rows: Sequence[TargetExample]) -> dict[str, float]:
+    preds = predictor.targets([r.text for r in rows], [r.next_text for r in rows])
+    tgt = [p[0] == r.target for p, r in zip(preds, rows, strict=True)]
+    con = [p[1] == r.container for p, r in zip(preds, rows, strict=True)]
+    return {
+        'target_accuracy': _mean(tgt),
+        'container_accuracy': _mean(con),
+        'target_and_container_accuracy': _mean([a and b for a, b in zip(tgt, con)]),
+    }
+
+
+def evaluate(predictor: Predictor, subgoal_rows: Sequence[SubgoalExample],
+             target_rows: Sequence[TargetExample]) -> dict[str, Any]:
+    """All metrics with the sample sizes: ``n`` instructions, ``n_navigation`` target samples."""
+    out: dict[str, Any] = {}
+    out.update(subgoal_metrics(predictor, subgoal_rows))
+    out.update(target_metrics(predictor, target_rows))
+    out['n'] = len(subgoal_rows)
+    out['n_navigation'] = len(target_rows)
+    return out
+
+
+def by_next_type(predictor: Predictor, rows: Sequence[TargetExample]
+                 ) -> dict[str, dict[str, float]]:
+    """Target metrics split by the type of the subgoal after the navigation."""
+    kinds = sorted({r.next_subgoal_type for r in rows})
+    out = {}
+    for kind in kinds:
+        part = [r for r in rows if r.next_subgoal_type == kind]
+        out[kind] = {**target_metrics(predictor, part), 'n': len(part)}
+    return out

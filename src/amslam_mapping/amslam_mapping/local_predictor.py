@@ -1,0 +1,142 @@
+"""The Neural SLAM local map predictor: the observations at one pose -> an egocentric patch.
+
+The paper's predictor is a CNN over the images taken at 3 horizons at one ``(x, y, r)``; it
+outputs the ``(N_large + 1) x 10 x 7`` partial map in front of the agent. :class:`LocalPredictor`
+is that interface; :class:`OracleLocalPredictor` is a *ground-truth* stand-in that projects the
+simulator's depth and instance ids, for running and testing the pipeline before the CNN exists.
+
+Output patch: ``float32 [21, 10, 7]`` confidences in [0, 1], egocentric ``[C, D, W]`` with the far
+row first: ``[:, 9, 3]`` is the agent's own cell, ``[:, 0, 3]`` is 9 cells ahead, column 0 is 3
+cells to the left. Channels 0..19 are ``LARGE_TYPES``, channel 20 is navigable.
+"""
+
+from __future__ import annotations
+
+from abc import ABC, abstractmethod
+from collections.abc import Mapping, Sequence
+
+import numpy as np
+from amslam_sim.vocabulary import MAP_CHANNELS, NAVIGABLE_CHANNEL, map_channel
+
+from .camera import CameraModel
+from .instance_table import IdTableEntry, types_of
+from .map_frame import CELL_SIZE_M
+from .observations import Frame
+
+LOCAL_DEPTH = 10
+"""Rows of the local patch: the agent's row and 9 ahead."""
+LOCAL_WIDTH = 7
+"""Columns of the local patch: the agent's column and 3 on each side."""
+N_MAP_CHANNELS = len(MAP_CHANNELS)
+"""21: the 20 large types and navigable."""
+LOCAL_ANCHOR = (LOCAL_DEPTH - 1, LOCAL_WIDTH // 2)
+"""The agent's cell in the local patch, ``(9, 3)``."""
+MAX_FRAMES = 3
+"""Frames per pose the predictor consumes (the zigzag gives 3 horizons)."""
+
+
+class LocalPredictor(ABC):
+    """Interface of the local map predictor (implemented by the learned CNN later)."""
+
+    depth: int = LOCAL_DEPTH
+    width: int = LOCAL_WIDTH
+    n_channels: int = N_MAP_CHANNELS
+
+    @abstractmethod
+    def predict(self, frames: Sequence[Frame]) -> np.ndarray:
+        """Patch ``float32 [21, 10, 7]`` in [0, 1] from up to 3 frames taken at one (x, y, r).
+
+        Each frame carries its own horizon; the frames are at different horizons.
+        """
+
+    @staticmethod
+    def check_frames(frames: Sequence[Frame]) -> None:
+        """Validate the predictor input (1..3 frames, distinct horizons)."""
+        if not 1 <= len(frames) <= MAX_FRAMES:
+            raise ValueError(f'1 to {MAX_FRAMES} frames expected, got {len(frames)}')
+        horizons = [f.horizon_deg for f in frames]
+        if len(set(horizons)) != len(horizons):
+            raise ValueError(f'frames must be at distinct horizons, got {horizons}')
+
+
+class OracleLocalPredictor(LocalPredictor):
+    """ORACLE local predictor: projects ground-truth depth and instance ids (no learning).
+
+    For every pixel of every frame the planar depth is back-projected with the camera model and
+    the frame's horizon to an egocentric point (forward, right, height above floor). Points fall
+    into the patch cell ``ahead = round(forward / 0.25)``, ``lateral = round(right / 0.25)``.
+
+    - navigable (channel 20) = 1 where at least ``min_floor_points`` points have
+      ``height <= floor_max_height_m`` and *no* point has
+      ``obstacle_min_height_m < height <= obstacle_max_height_m``; the agent's own cell is
+      navigable when ``mark_agent_cell`` (the agent stands on it);
+    - large-type channel ``c`` = 1 where at least ``min_object_points`` pixels of instances whose
+      type maps to ``c`` (``map_channel``, so ``SinkBasin`` -> ``Sink``) have their ground footprint
+      (any height);
+    - everything else, including unobserved cells, is 0.
+
+    Args:
+        id_table: instance id -> object type / objectId / (objectId, type); ids not in it are
+            treated as structure (they still count for navigability).
+        camera: the camera model (defaults: 300 x 300, 60 deg, eye 1.5 m).
+    """
+
+    def __init__(self, id_table: Mapping[int, IdTableEntry], camera: CameraModel | None = None,
+                 floor_max_height_m: float = 0.1, obstacle_min_height_m: float = 0.1,
+                 obstacle_max_height_m: float | None = None, min_floor_points: int = 1,
+                 min_object_points: int = 1, mark_agent_cell: bool = True) -> None:
+        self.camera = camera or CameraModel()
+        self.floor_max_height_m = floor_max_height_m
+        self.obstacle_min_height_m = obstacle_min_height_m
+        self.obstacle_max_height_m = (self.camera.eye_height_m if obstacle_max_height_m is None
+                                      else obstacle_max_height_m)
+        self.min_floor_points = min_floor_points
+        self.min_object_points = min_object_points
+        self.mark_agent_cell = mark_agent_cell
+        self.set_id_table(id_table)
+
+    def set_id_table(self, id_table: Mapping[int, IdTableEntry]) -> None:
+        """Replace the instance table (e.g. after slicing created new instances)."""
+        self._id_channel = {i: map_channel(t) for i, t in types_of(id_table).items()}
+
+    def _channels_of(self, ids: np.ndarray) -> np.ndarray:
+        """Map channel (-1 for none) of every pixel of an ``int [H, W]`` id image."""
+        uniq, inv = np.unique(ids, return_inverse=True)
+        lut = np.array([-1 if self._id_channel.get(int(u)) is None else self._id_channel[int(u)]
+                        for u in uniq], dtype=np.int64)
+        return lut[inv.reshape(ids.shape)]
+
+    def predict(self, frames: Sequence[Frame]) -> np.ndarray:
+        self.check_frames(frames)
+        n_cells = self.depth * self.width
+        floor = np.zeros(n_cells, dtype=np.int64)
+        obstacle = np.zeros(n_cells, dtype=np.int64)
+        objects = np.zeros((self.n_channels - 1) * n_cells, dtype=np.int64)
+        for frame in frames:
+            if frame.depth_m is None or frame.instance_ids is None:
+                raise ValueError('OracleLocalPredictor needs depth_m and instance_ids')
+            pts = self.camera.backproject(frame.depth_m, frame.horizon_deg)
+            ok = np.isfinite(pts).all(axis=-1) & (frame.depth_m > 0)
+            ahead = np.floor(pts[..., 0] / CELL_SIZE_M + 0.5).astype(np.int64)
+            lateral = np.floor(pts[..., 1] / CELL_SIZE_M + 0.5).astype(np.int64)
+            i = LOCAL_ANCHOR[0] - ahead
+            j = LOCAL_ANCHOR[1] + lateral
+            ok &= (i >= 0) & (i < self.depth) & (j >= 0) & (j < self.width)
+            cell = np.where(ok, i * self.width + j, 0)
+            h = pts[..., 2]
+            is_floor = ok & (h <= self.floor_max_height_m)
+            is_obst = ok & (h > self.obstacle_min_height_m) & (h <= self.obstacle_max_height_m)
+            floor += np.bincount(cell[is_floor], minlength=n_cells)
+            obstacle += np.bincount(cell[is_obst], minlength=n_cells)
+            chan = self._channels_of(frame.instance_ids)
+            is_obj = ok & (chan >= 0)
+            objects += np.bincount(chan[is_obj] * n_cells + cell[is_obj],
+                                   minlength=objects.size)
+        patch = np.zeros((self.n_channels, self.depth, self.width), dtype=np.float32)
+        patch[:NAVIGABLE_CHANNEL] = (objects.reshape(-1, self.depth, self.width)
+                                     >= self.min_object_points)
+        nav = (floor >= self.min_floor_points) & (obstacle == 0)
+        patch[NAVIGABLE_CHANNEL] = nav.reshape(self.depth, self.width)
+        if self.mark_agent_cell:
+            patch[NAVIGABLE_CHANNEL, LOCAL_ANCHOR[0], LOCAL_ANCHOR[1]] = 1.0
+        return patch
