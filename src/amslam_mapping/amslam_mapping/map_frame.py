@@ -115,3 +115,23 @@ def cell_to_world(row: int, col: int,
 
 # Exact integer sin/cos of the four rotations (no floating point in the conversions).
 _SIN_COS = {0: (0, 1), 90: (1, 0), 180: (0, -1), 270: (-1, 0)}
+
+
+def step_pose(pose: MapPose | tuple[int, int, int], action: str) -> MapPose:
+    """Map pose after a *successful* navigation action (MoveAhead / RotateLeft / RotateRight).
+
+    Any other action (LookUp/LookDown, interactions, Stop) leaves the pose unchanged.
+    """
+    row, col, rot = pose
+    if action == 'MoveAhead':
+        fr, fc = forward_vector(rot)
+        return MapPose(row + fr, col + fc, rot)
+    if action == 'RotateRight':
+        return MapPose(row, col, normalize_rotation(rot + 90))
+    if action == 'RotateLeft':
+        return MapPose(row, col, normalize_rotation(rot - 90))
+    return MapPose(row, col, rot)
+
+
+START_POSE = MapPose(CENTER, CENTER, 0)
+"""The map pose of the episode start."""
