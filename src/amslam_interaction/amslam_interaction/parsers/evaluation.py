@@ -10,8 +10,8 @@ from collections.abc import Sequence
 from typing import Any, Protocol
 
 from .baseline import KeywordParser
+from .inference import InstructionParser, LoadedParser
 from .labels import NAVIGATION, SubgoalExample, TargetExample
-from .inference import InstructionParser
 
 METRIC_KEYS: tuple[str, ...] = (
     'subgoal_nav_accuracy', 'subgoal_type_accuracy', 'target_accuracy', 'container_accuracy',
@@ -28,16 +28,24 @@ class Predictor(Protocol):
 class LearnedPredictor:
     """(is_navigation, type) and (target, container) from the trained parsers."""
 
-    def __init__(self, parser: InstructionParser) -> None:
-        self.parser = parser
+    def __init__(self, subgoal: LoadedParser | None, target: LoadedParser | None) -> None:
+        self.subgoal, self.target = subgoal, target
+
+    @classmethod
+    def of(cls, parser: InstructionParser) -> LearnedPredictor:
+        return cls(parser.subgoal, parser.target)
 
     def subgoals(self, texts: Sequence[str]) -> list[tuple[bool, str]]:
-        return [(nav[0] == NAVIGATION, kind[0]) for nav, kind in self.parser.subgoal.predict(texts)]
+        if self.subgoal is None:
+            raise ValueError('no subgoal parser')
+        return [(nav[0] == NAVIGATION, kind[0]) for nav, kind in self.subgoal.predict(texts)]
 
     def targets(self, texts: Sequence[str], next_texts: Sequence[str]
                 ) -> list[tuple[str, str]]:
+        if self.target is None:
+            raise ValueError('no target parser')
         return [(target[0], container[0])
-                for container, target in self.parser.target.predict(texts, next_texts)]
+                for container, target in self.target.predict(texts, next_texts)]
 
 
 class BaselinePredictor:
@@ -61,9 +69,10 @@ def _mean(flags: Sequence[bool]) -> float:
 
 def subgoal_metrics(predictor: Predictor, rows: Sequence[SubgoalExample]) -> dict[str, float]:
     preds = predictor.subgoals([r.text for r in rows])
+    pairs = list(zip(preds, rows, strict=True))
     return {
-        'subgoal_nav_accuracy': _mean([p[0] == r.is_navigation for p, r in zip(preds, rows)]),
-        'subgoal_type_accuracy': _mean([p[1] == r.subgoal_type for p, r in zip(preds, rows)]),
+        'subgoal_nav_accuracy': _mean([p[0] == r.is_navigation for p, r in pairs]),
+        'subgoal_type_accuracy': _mean([p[1] == r.subgoal_type for p, r in pairs]),
     }
 
 
@@ -74,7 +83,7 @@ def target_metrics(predictor: Predictor, rows: Sequence[TargetExample]) -> dict[
     return {
         'target_accuracy': _mean(tgt),
         'container_accuracy': _mean(con),
-        'target_and_container_accuracy': _mean([a and b for a, b in zip(tgt, con)]),
+        'target_and_container_accuracy': _mean([a and b for a, b in zip(tgt, con, strict=True)]),
     }
 
 
