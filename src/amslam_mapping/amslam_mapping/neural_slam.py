@@ -86,6 +86,16 @@ class SemanticMap:
                                        [pose], LOCAL_ANCHOR).numpy()
         self.n_updates += 1
 
+    @classmethod
+    def from_confidences(cls, conf: np.ndarray, backend: str = 'integer') -> SemanticMap:
+        """A map holding ``conf`` ``[21, G, G]`` (e.g. a saved map, or a hand-made test map)."""
+        conf = np.asarray(conf, dtype=np.float32)
+        if conf.ndim != 3 or conf.shape[0] != N_MAP_CHANNELS or conf.shape[1] != conf.shape[2]:
+            raise ValueError(f'confidences must be [21, G, G], got {conf.shape}')
+        m = cls(size=conf.shape[1], backend=backend)
+        m._conf[:] = conf
+        return m
+
     @property
     def confidences(self) -> np.ndarray:
         """The aggregated map, ``float32 [21, G, G]`` (a read-only view)."""
@@ -115,6 +125,20 @@ class SemanticMap:
         assert index is not None
         return index
 
+    def max_cells(self, object_type: str, min_confidence: float = 0.5,
+                  tol: float = 1e-6) -> np.ndarray:
+        """All cells ``int [K, 2]`` (row, col; row-major) within ``tol`` of the class maximum.
+
+        Raises :class:`NotObservedError` when the maximum is below ``min_confidence``.
+        """
+        conf = self.channel(object_type)
+        best = float(conf.max())
+        if best < min_confidence:
+            raise NotObservedError(
+                f'{object_type} is not on the semantic map (max confidence {best:.2f} < '
+                f'{min_confidence})')
+        return np.argwhere(conf >= best - tol)
+
     def best_cell(self, object_type: str, near: tuple[int, int] | None = None,
                   min_confidence: float = 0.5) -> tuple[int, int]:
         """Most confident cell ``(row, col)`` of a large type.
@@ -123,13 +147,8 @@ class SemanticMap:
         nearest to ``near`` (Euclidean; e.g. the agent's cell), then to the first in row-major
         order. Raises :class:`NotObservedError` when the maximum is below ``min_confidence``.
         """
-        conf = self.channel(object_type)
-        best = float(conf.max())
-        if best < min_confidence:
-            raise NotObservedError(
-                f'{object_type} is not on the semantic map (max confidence {best:.2f} < '
-                f'{min_confidence})')
-        rows, cols = np.nonzero(conf >= best - 1e-6)
+        cells = self.max_cells(object_type, min_confidence)
+        rows, cols = cells[:, 0], cells[:, 1]
         if near is None or len(rows) == 1:
             return int(rows[0]), int(cols[0])
         d2 = (rows - near[0]) ** 2 + (cols - near[1]) ** 2
