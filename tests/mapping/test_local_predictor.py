@@ -176,3 +176,17 @@ def test_mark_agent_cell_switch_and_input_checks(frames):
         OracleLocalPredictor(TABLE).predict([frames[0], frames[0]])
     with pytest.raises(ValueError):
         OracleLocalPredictor(TABLE).predict([Frame(30)])
+
+
+def test_oracle_through_pipeline_lands_in_the_map_frame(frames):
+    from amslam_mapping.pipeline import MappingPipeline
+
+    slam = MappingPipeline(OracleLocalPredictor(TABLE))
+    for f in frames:
+        slam.observe(f, map_pose=(18, 18, 90))  # facing right on the map
+    slam.flush()
+    dresser = slam.semantic_map.channel('Dresser')
+    # 5-6 cells ahead (+col) and 0..1 cells left (-row) of (18, 18).
+    got = {(int(r), int(c)) for r, c in zip(*np.nonzero(dresser), strict=True)}
+    assert got == {(17, 23), (18, 23), (17, 24), (18, 24)}
+    assert slam.semantic_map.best_cell('Dresser', near=(18, 18)) == (18, 23)
