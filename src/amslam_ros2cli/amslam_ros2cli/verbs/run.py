@@ -8,7 +8,6 @@ from importlib import metadata
 from pathlib import Path
 
 from amslam_bringup.dds import use_loopback
-
 from amslam_ros2cli.interfaces import prefixes
 
 

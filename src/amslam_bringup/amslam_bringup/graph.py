@@ -1,0 +1,32 @@
+"""The AMSLAM node graph: which nodes, with which parameters, ready when."""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+
+from amslam_bringup.launcher import NodeSpec, ParameterValue
+
+Overrides = Mapping[str, Mapping[str, ParameterValue]]
+
+
+def amslam_graph(overrides: Overrides | None = None) -> list[NodeSpec]:
+    """The full graph; ``overrides`` maps a node name to extra ROS parameters."""
+    overrides = overrides or {}
+
+    def params(name: str) -> dict[str, ParameterValue]:
+        return dict(overrides.get(name, {}))
+
+    return [
+        NodeSpec('sim_node', 'amslam_sim', 'sim_node', params('sim_node'),
+                 ready_services=('/sim/reset', '/sim/step')),
+        NodeSpec('mapping_node', 'amslam_mapping', 'mapping_node', params('mapping_node'),
+                 ready_services=('/amslam/mapping/reset',)),
+        NodeSpec('planner_node', 'amslam_planning', 'planner_node', params('planner_node'),
+                 ready_services=('/amslam/plan_to_object',)),
+        NodeSpec('exploration_node', 'amslam_exploration', 'exploration_node',
+                 params('exploration_node'), ready_services=('/amslam/exploration/run',)),
+        NodeSpec('parser_node', 'amslam_interaction', 'parser_node', params('parser_node'),
+                 ready_services=('/amslam/parse_instruction',)),
+        NodeSpec('execution_node', 'amslam_interaction', 'execution_node',
+                 params('execution_node'), ready_services=('/amslam/execution/run',)),
+    ]

@@ -1,0 +1,215 @@
+"""Start a node graph as child processes, like ros2 launch: readiness, logs, clean shutdown.
+
+Every node runs as its own process through ``ros2 run <package> <executable> --ros-args ...``,
+in its own process group, with its output in ``<run_dir>/logs/<name>.log``. A monitor thread
+notices a node that exits while the graph is up, reports its name and last log lines, and marks
+the graph failed. :meth:`GraphLauncher.stop` stops every child (SIGINT, then SIGTERM, then
+SIGKILL) and leaves no process behind; children also get SIGTERM if this process dies
+(``PR_SET_PDEATHSIG``).
+"""
+
+from __future__ import annotations
+
+import contextlib
+import ctypes
+import os
+import signal
+import subprocess
+import sys
+import threading
+import time
+from collections.abc import Callable, Iterable, Mapping
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, TextIO
+
+from amslam_bringup.dds import child_environment
+
+ParameterValue = bool | int | float | str | list[str] | list[int] | list[float]
+_PR_SET_PDEATHSIG = 1
+
+
+class GraphError(RuntimeError):
+    """A node failed to start, to become ready, or died."""
+
+
+@dataclass(frozen=True)
+class NodeSpec:
+    """One node of the graph and what it must offer before it counts as ready."""
+
+    name: str
+    package: str
+    executable: str
+    parameters: Mapping[str, ParameterValue] = field(default_factory=dict)
+    ready_services: tuple[str, ...] = ()
+    ready_topics: tuple[str, ...] = ()
+
+    def argv(self, ros2: str) -> list[str]:
+        """The ros2 run command line, with the node name and parameters as --ros-args."""
+        args = [ros2, 'run', self.package, self.executable, '--ros-args',
+                '-r', f'__node:={self.name}']
+        for key, value in self.parameters.items():
+            args += ['-p', f'{key}:={format_parameter(value)}']
+        return args
+
+
+def format_parameter(value: ParameterValue) -> str:
+    """A parameter value as rcl's ``-p name:=value`` expects it (YAML)."""
+    if isinstance(value, bool):
+        return 'true' if value else 'false'
+    if isinstance(value, list):
+        return '[' + ','.join(format_parameter(v) for v in value) + ']'
+    if isinstance(value, str):
+        return "'" + value.replace("'", "''") + "'"
+    return repr(value)
+
+
+def _set_parent_death_signal() -> None:
+    """In the child: get SIGTERM when the parent dies, so no orphan outlives a killed parent."""
+    try:
+        libc = ctypes.CDLL('libc.so.6', use_errno=True)
+        libc.prctl(_PR_SET_PDEATHSIG, signal.SIGTERM)
+    except OSError:
+        pass
+
+
+@dataclass
+class _Child:
+    spec: NodeSpec
+    process: subprocess.Popen[bytes]
+    log_path: Path
+    log_file: TextIO
+
+
+def tail(path: Path, lines: int = 15) -> str:
+    """The last lines of a log file."""
+    try:
+        text = path.read_text(errors='replace')
+    except OSError:
+        return ''
+    return '\n'.join(text.splitlines()[-lines:])
+
+
+class GraphLauncher:
+    """Owns the node processes of one graph."""
+
+    def __init__(
+        self, run_dir: Path, domain_id: int | None = None,
+        on_failure: Callable[[str], None] | None = None,
+    ) -> None:
+        self.run_dir = run_dir
+        self.log_dir = run_dir / 'logs'
+        self.log_dir.mkdir(parents=True, exist_ok=True)
+        self.env = child_environment(domain_id)
+        self.env.setdefault('PYTHONUNBUFFERED', '1')
+        self._children: dict[str, _Child] = {}
+        self._stopping = threading.Event()
+        self._lock = threading.Lock()
+        self.failure: str | None = None
+        self._on_failure = on_failure
+        self._monitor = threading.Thread(target=self._watch, name='graph-monitor', daemon=True)
+        self._monitor_started = False
+
+    @property
+    def ros2(self) -> str:
+        """The ros2 command of this environment."""
+        return str(Path(sys.executable).parent / 'ros2')
+
+    def start(self, specs: Iterable[NodeSpec]) -> None:
+        """Start every node (not waiting for readiness); starts the monitor."""
+        for spec in specs:
+            self._start_one(spec)
+        if not self._monitor_started:
+            self._monitor.start()
+            self._monitor_started = True
+
+    def _start_one(self, spec: NodeSpec) -> None:
+        if spec.name in self._children:
+            raise GraphError(f"node '{spec.name}' started twice")
+        log_path = self.log_dir / f'{spec.name}.log'
+        log_file = log_path.open('w', encoding='utf-8')
+        argv = spec.argv(self.ros2)
+        log_file.write('$ ' + ' '.join(argv) + '\n')
+        log_file.flush()
+        process = subprocess.Popen(
+            argv, stdout=log_file, stderr=subprocess.STDOUT, stdin=subprocess.DEVNULL,
+            env=self.env, start_new_session=True, preexec_fn=_set_parent_death_signal,
+        )
+        self._children[spec.name] = _Child(spec, process, log_path, log_file)
+
+    def pids(self) -> dict[str, int]:
+        """Process id of every node."""
+        return {name: child.process.pid for name, child in self._children.items()}
+
+    def check(self) -> None:
+        """Raise GraphError if a node has died (called by loops that drive the graph)."""
+        if self.failure is not None:
+            raise GraphError(self.failure)
+
+    def wait_ready(self, probe: Any, timeout_s: float = 60.0) -> None:
+        """Wait until every node offers its services and topics; GraphError names the laggard.
+
+        ``probe`` is an rclpy node used for graph queries and spinning.
+        """
+        import rclpy
+
+        deadline = time.monotonic() + timeout_s
+        pending = dict(self._children)
+        while pending:
+            self.check()
+            services = {name for name, _ in probe.get_service_names_and_types()}
+            topics = {name for name, _ in probe.get_topic_names_and_types()}
+            for name, child in list(pending.items()):
+                spec = child.spec
+                if set(spec.ready_services) <= services and set(spec.ready_topics) <= topics:
+                    del pending[name]
+            if not pending:
+                return
+            if time.monotonic() > deadline:
+                name, child = next(iter(pending.items()))
+                missing = [s for s in child.spec.ready_services if s not in services]
+                missing += [t for t in child.spec.ready_topics if t not in topics]
+                raise GraphError(
+                    f"node '{name}' not ready after {timeout_s:.0f} s (missing: "
+                    f"{', '.join(missing)}); its log {child.log_path} ends with:\n"
+                    f'{tail(child.log_path)}'
+                )
+            rclpy.spin_once(probe, timeout_sec=0.05)
+
+    def _watch(self) -> None:
+        while not self._stopping.is_set():
+            for name, child in list(self._children.items()):
+                code = child.process.poll()
+                if code is not None and not self._stopping.is_set():
+                    self._report_death(name, child, code)
+                    return
+            self._stopping.wait(0.1)
+
+    def _report_death(self, name: str, child: _Child, code: int) -> None:
+        child.log_file.flush()
+        how = f'signal {-code}' if code < 0 else f'exit code {code}'
+        message = (f"node '{name}' died ({how}); the last lines of {child.log_path}:\n"
+                   f'{tail(child.log_path)}')
+        self.failure = message
+        print(f'[orchestrate] {message}', file=sys.stderr, flush=True)
+        if self._on_failure is not None:
+            self._on_failure(message)
+
+    def stop(self, grace_s: float = 3.0) -> None:
+        """Stop every node and wait for it; idempotent."""
+        with self._lock:
+            self._stopping.set()
+            children = list(self._children.values())
+            for sig in (signal.SIGINT, signal.SIGTERM, signal.SIGKILL):
+                alive = [c for c in children if c.process.poll() is None]
+                for child in alive:
+                    with contextlib.suppress(ProcessLookupError, PermissionError):
+                        os.killpg(child.process.pid, sig)
+                deadline = time.monotonic() + (grace_s if sig != signal.SIGKILL else 5.0)
+                while time.monotonic() < deadline and any(c.process.poll() is None for c in alive):
+                    time.sleep(0.05)
+            for child in children:
+                # A node may have left helpers in its group: clear the group too.
+                with contextlib.suppress(ProcessLookupError, PermissionError):
+                    os.killpg(child.process.pid, signal.SIGKILL)
+                child.log_file.close()
