@@ -7,6 +7,7 @@ wait set each time); spinning a long-lived executor until the future is done cos
 from __future__ import annotations
 
 import time
+from collections.abc import Callable
 from typing import Any
 
 
@@ -14,11 +15,19 @@ class ServiceTimeoutError(TimeoutError):
     """A service did not answer in time."""
 
 
-def call(executor: Any, client: Any, request: Any, timeout_s: float = 10.0) -> Any:
-    """Call a service and spin ``executor`` until it answers; ServiceTimeoutError otherwise."""
+def call(
+    executor: Any, client: Any, request: Any, timeout_s: float = 10.0,
+    while_waiting: Callable[[], None] | None = None,
+) -> Any:
+    """Call a service and spin ``executor`` until it answers; ServiceTimeoutError otherwise.
+
+    ``while_waiting`` runs between spins (for example a check that raises when a node died).
+    """
     future = client.call_async(request)
     deadline = time.monotonic() + timeout_s
     while not future.done():
+        if while_waiting is not None:
+            while_waiting()
         remaining = deadline - time.monotonic()
         if remaining <= 0:
             client.remove_pending_request(future)

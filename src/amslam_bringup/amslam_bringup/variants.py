@@ -1,0 +1,92 @@
+"""The agent variants of the paper's tables, each one name, as node parameters.
+
+Every result records the variant, the parameters it set and which parts were oracle (ground
+truth from the simulator) so that no number is mistaken for a learned agent's.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+from amslam_bringup.graph import Overrides
+
+
+@dataclass(frozen=True)
+class Variant:
+    name: str
+    description: str
+    overrides: Overrides
+    parts: dict[str, str] = field(default_factory=dict)
+
+
+_ORACLE_PERCEPTION = {'mapping_node': {'local_predictor': 'oracle', 'detector': 'oracle'}}
+_ORACLE_EXPLORE_PARTS = {
+    'perception': 'oracle (ground-truth depth and instance ids)',
+    'exploration': 'random (paper appendix, Ablation I)',
+    'navigation': 'planner (waypoints + Dijkstra + horizon search)',
+    'interaction': 'oracle (ground-truth masks of the target type)',
+}
+
+
+def _merge(*layers: Overrides) -> dict[str, dict[str, object]]:
+    merged: dict[str, dict[str, object]] = {}
+    for layer in layers:
+        for node, params in layer.items():
+            merged.setdefault(node, {}).update(params)
+    return merged
+
+
+def _gt_nav(name: str, description: str, **execution: object) -> Variant:
+    overrides = _merge(_ORACLE_PERCEPTION,
+                       {'exploration_node': {'policy': 'none'},
+                        'execution_node': {'navigation': 'expert', **execution}})
+    parts = {'perception': 'oracle', 'exploration': 'none',
+             'navigation': 'oracle (expert actions)',
+             'interaction': 'oracle (ground-truth masks of the target type)'}
+    return Variant(name, description, overrides, parts)  # type: ignore[arg-type]
+
+
+def _oracle_explore(name: str, description: str, planner: dict[str, object] | None = None,
+                    execution: dict[str, object] | None = None) -> Variant:
+    overrides = _merge(_ORACLE_PERCEPTION,
+                       {'exploration_node': {'policy': 'random'},
+                        'planner_node': planner or {}, 'execution_node': execution or {}})
+    return Variant(name, description, overrides, dict(_ORACLE_EXPLORE_PARTS))  # type: ignore[arg-type]
+
+
+VARIANTS: dict[str, Variant] = {v.name: v for v in (
+    _gt_nav('gt-nav', 'Table 1 row 1: expert navigation, oracle interaction'),
+    _gt_nav('gt-nav-rand-horizon', 'Table 1: expert navigation to a random final horizon',
+            expert_random_horizon=True),
+    _gt_nav('gt-nav-rand-displacement', 'Table 1: expert navigation to a pose moved +-1 cell',
+            expert_displacement_cells=1),
+    _oracle_explore('oracle-random-explore',
+                    'oracle perception, random exploration, the planner: the learned baseline'),
+    _oracle_explore('no-object-map-waypoints', 'Table 4: - object map waypoints',
+                    planner={'use_object_map_waypoints': False}),
+    _oracle_explore('no-instance-mask-waypoints', 'Table 4: - instance mask waypoints',
+                    planner={'use_instance_mask_waypoints': False}),
+    _oracle_explore('no-backup-steps', 'Table 4: - back up steps',
+                    planner={'use_backup_steps': False}),
+    _oracle_explore('rand-horizon', 'Table 4: + random horizon (no horizon search/backtracking)',
+                    execution={'horizon_strategy': 'random'}),
+)}
+DEFAULT_VARIANT = 'oracle-random-explore'
+SUBGOAL_SOURCES = ('oracle', 'parser')
+
+
+def variant(name: str, subgoals: str = 'oracle', seed: int = 0) -> Variant:
+    """A variant by name with the subgoal source and seed applied; ValueError lists the names."""
+    if name not in VARIANTS:
+        raise ValueError(f"unknown variant '{name}' (known: {', '.join(VARIANTS)})")
+    if subgoals not in SUBGOAL_SOURCES:
+        raise ValueError(f"unknown subgoal source '{subgoals}' (known: oracle, parser)")
+    base = VARIANTS[name]
+    overrides = _merge(base.overrides, {
+        'execution_node': {'subgoal_source': subgoals, 'seed': seed},
+        'exploration_node': {'seed': seed},
+    })
+    parts = dict(base.parts)
+    parts['subgoals'] = ('oracle (ground-truth subgoals and targets)' if subgoals == 'oracle'
+                         else 'parser (learned subgoal and target object parsers)')
+    return Variant(base.name, base.description, overrides, parts)  # type: ignore[arg-type]
