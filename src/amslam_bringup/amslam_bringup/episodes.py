@@ -14,10 +14,10 @@ from typing import Any
 from amslam_bringup.calls import ServiceTimeoutError, call, wait_for_service
 from amslam_bringup.graph import amslam_graph
 from amslam_bringup.launcher import GraphError, GraphLauncher
-from amslam_sim.progress import Progress
 from amslam_bringup.report import format_episode_line, format_table, summarise_results
 from amslam_bringup.runtime import log
 from amslam_bringup.variants import DEFAULT_VARIANT, VARIANTS, Variant, variant
+from amslam_sim.progress import Progress
 
 CommonArgs = Callable[[argparse.ArgumentParser], None]
 PHASE_TIMEOUT_S = 900.0
@@ -67,9 +67,10 @@ class GraphClient:
     """Service clients of the orchestrator, spun by one executor on the probe node."""
 
     def __init__(self, probe: Any, launcher: GraphLauncher) -> None:
-        from amslam_msgs.srv import Evaluate, Execute, Explore, Reset
         from rclpy.executors import SingleThreadedExecutor
         from std_srvs.srv import Trigger
+
+        from amslam_msgs.srv import Evaluate, Execute, Explore, Reset
 
         self.probe = probe
         self.launcher = launcher
@@ -140,6 +141,8 @@ def _result(request: EpisodeRequest, chosen: Variant, task: Any, explored: Any, 
             'stop_reason': executed.stop_reason, 'subgoals_total': executed.subgoals_total,
             'subgoals_completed': executed.subgoals_completed, 'log': list(executed.log),
         },
+        'waypoints': [{'row': w.row, 'col': w.col, 'rotation': w.rotation, 'horizon': w.horizon,
+                       'source': w.source, 'reason': w.reason} for w in executed.waypoints],
         'wall_time_s': round(wall_s, 3),
     }
 
