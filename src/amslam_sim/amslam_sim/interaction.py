@@ -53,6 +53,17 @@ class Context:
     agent_xy: tuple[float, float]
     held: str | None
     visibility_m: float
+    points: Callable[[np.ndarray], np.ndarray] | None = None  # bool [H, W] -> [K, 3] world
+
+    def aim(self, obj: SceneObject, mask: np.ndarray) -> tuple[float, float, float] | None:
+        """Where the mask points on an object: mean world point of its upward faces under the
+        mask (or of all its pixels under the mask), None when unknown."""
+        if self.points is None:
+            return None
+        sel = mask & (self.frame.instance_ids == obj.instance_id)
+        up = sel & (self.frame.face == 5)
+        pts = self.points(up if up.any() else sel)
+        return tuple(pts.mean(axis=0)) if len(pts) else None  # type: ignore[return-value]
 
 
 @dataclass(frozen=True)
@@ -172,14 +183,19 @@ def pickup(ctx: Context, obj: SceneObject) -> Outcome:
     return Outcome(True, f'picked up {obj.object_id}', obj.object_id)
 
 
-def put_object(ctx: Context, recep: SceneObject) -> Outcome:
+def put_object(ctx: Context, recep: SceneObject, mask: np.ndarray | None = None) -> Outcome:
+    """Put the held object where the mask points on the receptacle (nearest free spot on the
+    surface closest below that point), else nearest the agent."""
     scene, held = ctx.scene, ctx.scene.get(ctx.held)  # type: ignore[arg-type]
     if not accepts(recep.object_type, held.object_type):
         return Outcome(False, f'{recep.object_type} does not accept {held.object_type}',
                        recep.object_id)
     if recep.kind.openable and not recep.is_open:
         return Outcome(False, f'{recep.object_id} is closed: open it first', recep.object_id)
-    spot = find_placement(scene, recep, held.closed_bbox.size, prefer=ctx.agent_xy,
+    aim = ctx.aim(recep, mask) if mask is not None else None
+    spot = find_placement(scene, recep, held.closed_bbox.size,
+                          prefer=aim[:2] if aim else ctx.agent_xy,
+                          prefer_z=aim[2] if aim else None,
                           turn=not scene.children(held.object_id), ignore=held.object_id)
     if spot is None:
         return Outcome(False, f'no free space for {held.object_type} in/on {recep.object_id}',
@@ -303,4 +319,6 @@ def interact(ctx: Context, action: str, mask: np.ndarray) -> Outcome:
     target, why = choose_target(ctx, action, mask)
     if target is None:
         return Outcome(False, why)
+    if action == 'PutObject':
+        return put_object(ctx, target, mask)
     return EFFECTS[action](ctx, target)

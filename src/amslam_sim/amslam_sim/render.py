@@ -89,6 +89,7 @@ class Frame:
     instance_ids: np.ndarray
     face: np.ndarray
     reach: np.ndarray
+    pose: CameraPose | None = None
 
 
 def colour_lut(types_by_id: dict[int, str]) -> np.ndarray:
@@ -139,6 +140,17 @@ class Renderer:
         s_row = 1.0 if r in (0, 90) else -1.0
         return col_axis, s_col * self.a, s_row * p, dz
 
+    def world_points(self, pose: CameraPose, depth: np.ndarray, sel: np.ndarray) -> np.ndarray:
+        """[K, 3] world points (metres) hit by the selected pixels (bool [H, W]) of a frame."""
+        c, d_col, d_row, d_z = self._directions(pose)
+        v, u = np.nonzero(sel)
+        t = depth[v, u].astype(np.float64)
+        out = np.empty((len(t), 3))
+        out[:, c] = pose.x * (c == 0) + pose.y * (c == 1) + t * d_col[u]
+        out[:, 1 - c] = (pose.y if c == 0 else pose.x) + t * d_row[v]
+        out[:, 2] = pose.z + t * d_z[v]
+        return out
+
     # -- rendering ------------------------------------------------------------------------------
     def render(self, scene: PackedScene, pose: CameraPose) -> Frame:
         """Render depth, instance ids and shaded RGB."""
@@ -152,11 +164,13 @@ class Renderer:
         if len(scene.ids):
             self._boxes(scene, o, c, q, inv_c, inv_q, inv_z, col_face, d_row, d_z,
                         depth, face, box_buf)
-        ids = np.where(box_buf >= 0, scene.ids[np.maximum(box_buf, 0)],
-                       scene.shell_ids[face]).astype(np.int32)
+            ids = np.where(box_buf >= 0, scene.ids[np.maximum(box_buf, 0)],
+                           scene.shell_ids[face]).astype(np.int32)
+        else:
+            ids = scene.shell_ids[face].astype(np.int32)
         rgb = scene.lut[ids * 6 + face]
         depth = depth.astype(np.float32)
-        return Frame(rgb, depth, ids, face, depth * self.horizontal_norm(pose.horizon_deg))
+        return Frame(rgb, depth, ids, face, depth * self.horizontal_norm(pose.horizon_deg), pose)
 
     def _shell(self, scene: PackedScene, o: np.ndarray, c: int, q: int, inv_c: np.ndarray,
                inv_q: np.ndarray, inv_z: np.ndarray, col_face: np.ndarray, d_row: np.ndarray,

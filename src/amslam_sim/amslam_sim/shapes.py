@@ -265,21 +265,22 @@ def microwave(f: Frame, z0: float, h: float, **_: object) -> Built:
     return cabinet(f, z0, h, doors=1, object_type='Microwave', bottom=0.02)
 
 
-DRAWER_SLIDE_M = 0.22
+DRAWER_SLIDE_M = 0.23
 
 
 def drawer(f: Frame, z0: float, h: float, **_: object) -> Built:
-    """A drawer: a solid block when closed; a tray slid out by DRAWER_SLIDE_M when open.
+    """A drawer: a solid block when closed; a low tray slid out by DRAWER_SLIDE_M when open.
 
-    Contents stand on the part of the tray that comes out (``open_shift`` moves them).
+    Contents stand on the part of the tray that comes out (``open_shift`` moves them), behind a
+    low front panel so that they can be seen from above.
     """
     w, d, s = f.width, f.depth, DRAWER_SLIDE_M
     closed = [f.box(0, w, GAP, d, z0, z0 + h)]
-    tray = [f.box(0, w, GAP, GAP + PANEL, z0, z0 + h), *_hollow(f, z0, h * 0.8, 0.01, 0.015,
-                                                                 d0=GAP + PANEL + GAP)]
+    tray = [f.box(0, w, GAP, GAP + PANEL, z0, z0 + 0.6 * h),
+            *_hollow(f, z0, 0.5 * h, 0.01, 0.015, d0=GAP + PANEL + GAP)]
     shift = f.forward(s)
     opened = [b.translated(shift) for b in tray]
-    inner = f.surface(0.02, w - 0.02, GAP + PANEL + 0.02, min(d - 0.02, s), z0 + 0.015,
+    inner = f.surface(0.02, w - 0.02, GAP + PANEL + 0.04, min(d - 0.02, s - 0.01), z0 + 0.015,
                       h - 0.03)
     return Built(closed, opened, [inner], open_shift=shift)
 

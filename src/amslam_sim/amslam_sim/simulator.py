@@ -366,4 +366,5 @@ class Simulator:
     def _context(self) -> Context:
         f = self._frame()
         return Context(self.scene, f, self._episode.pose.xy, self._episode.held,
-                       self.config.visibility_distance_m)
+                       self.config.visibility_distance_m,
+                       points=lambda sel: self.renderer.world_points(f.pose, f.depth, sel))
