@@ -3,7 +3,8 @@
 Candidates lie on a 3 cm lattice over each surface; a spot is free when the object's footprint
 (plus a 1 cm gap) overlaps no other content standing on that surface and the object fits under
 the surface's clearance. Orientations tried, in order: as given, turned 90 degrees, upright
-(longest side vertical: a knife in a mug), then overhanging with only the centre on the surface.
+(longest side vertical: a knife in a mug), then overhanging with only the centre on the surface
+(but inside the room).
 """
 
 from __future__ import annotations
@@ -39,14 +40,13 @@ class Placement:
 def orientations(size: Vec3, turn: bool = True) -> list[tuple[Vec3, bool]]:
     """(size, must_fit_inside) options in the order they are tried."""
     sx, sy, sz = size
-    out: list[tuple[Vec3, bool]] = [((sx, sy, sz), True)]
-    if turn:
-        out.append(((sy, sx, sz), True))
-        a, b, c = sorted(size)
-        if c > sz + 1e-6:
-            out.append(((b, a, c), True))
-    out.append(((sx, sy, sz), False))
-    return out
+    if not turn:
+        return [((sx, sy, sz), True), ((sx, sy, sz), False)]
+    out: list[tuple[Vec3, bool]] = [((sx, sy, sz), True), ((sy, sx, sz), True)]
+    a, b, c = sorted(size)
+    if c > sz + 1e-6:
+        out += [((b, a, c), True), ((a, b, c), True)]
+    return [*out, ((sx, sy, sz), False), ((sy, sx, sz), False)]
 
 
 def occupied(scene: Scene, receptacle: SceneObject, surface: Surface,
@@ -62,12 +62,15 @@ def occupied(scene: Scene, receptacle: SceneObject, surface: Surface,
     return out
 
 
-def _candidates(surface: Surface, size: Vec3, inside: bool) -> np.ndarray:
-    """[K, 2] candidate centres on the lattice."""
+def _candidates(surface: Surface, size: Vec3, inside: bool, room: Box) -> np.ndarray:
+    """[K, 2] candidate centres on the lattice (overhanging ones stay inside the room)."""
     sx, sy, _ = size
     mx, my = (sx / 2, sy / 2) if inside else (0.0, 0.0)
     x0, x1 = surface.x0 + mx, surface.x1 - mx
     y0, y1 = surface.y0 + my, surface.y1 - my
+    if not inside:
+        x0, x1 = max(x0, room.lo[0] + sx / 2 + GAP_M), min(x1, room.hi[0] - sx / 2 - GAP_M)
+        y0, y1 = max(y0, room.lo[1] + sy / 2 + GAP_M), min(y1, room.hi[1] - sy / 2 - GAP_M)
     if x1 < x0 - 1e-9 or y1 < y0 - 1e-9:
         return np.zeros((0, 2))
     xs = _axis(x0, x1)
@@ -123,7 +126,7 @@ def find_placement(scene: Scene, receptacle: SceneObject, size: Vec3,
         for surface in surfaces:
             if osize[2] > surface.clearance:
                 continue
-            cands = _candidates(surface, osize, inside)
+            cands = _candidates(surface, osize, inside, scene.shell.bounds)
             cands = cands[_free(cands, osize, occupied(scene, receptacle, surface, ignore))]
             if len(cands):
                 x, y = _choose(cands, prefer, rng)
