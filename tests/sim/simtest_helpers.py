@@ -10,7 +10,8 @@ from amslam_sim.scene_builder import SceneBuilder
 from amslam_sim.simulator import SimConfig, Simulator
 
 
-def room(nx: int = 16, ny: int = 16, height: float = 2.6, room_type: str = 'kitchen') -> SceneBuilder:
+def room(nx: int = 16, ny: int = 16, height: float = 2.6,
+         room_type: str = 'kitchen') -> SceneBuilder:
     """An empty room of nx x ny cells; cell (i, j) is centred at (0.25 i, 0.25 j)."""
     bounds = Box.of(-0.125, -0.125, 0.0, nx * 0.25 - 0.125, ny * 0.25 - 0.125, height)
     return SceneBuilder('test', room_type, bounds)

@@ -299,3 +299,23 @@ def test_picking_up_floor_clutter_frees_its_cell() -> None:
     assert not r.success and 'BasketBall' in r.message
     assert sim.step('PickupObject', mask_of(sim, ball.object_id)).success
     assert sim.step('MoveAhead').success
+
+
+@pytest.mark.parametrize('half', ['upper', 'lower'])
+def test_put_goes_where_the_mask_points(half: str) -> None:
+    b = room(16, 16)
+    shelf = b.add('Shelf', cells(4, 14, 8, 16), height=1.6, facing_deg=180, levels=3)
+    table = b.add('DiningTable', cells(9, 8, 12, 10), height=0.75)
+    b.add('Book', (2.35, 2.0, 2.57, 2.16), z0=0.751, parent=table.object_id)
+    sim = start(b, Pose(10, 6, 0, 30))
+    book = sim.scene.of_type('Book')[0].object_id
+    assert sim.step('PickupObject', mask_of(sim, book)).success
+    sim.set_agent_pose(Pose(6, 11, 0, 0))
+    top = max(s.z for s in sim.scene.get(shelf.object_id).surfaces)
+    seen = mask_of(sim, shelf.object_id)
+    mask = np.zeros_like(seen)
+    rows = slice(0, 150) if half == 'upper' else slice(150, 300)
+    mask[rows] = seen[rows]
+    assert sim.step('PutObject', mask).success
+    z = sim.scene.get(book).bbox.lo[2]
+    assert (z > top - 0.01) is (half == 'upper')          # on top only when aimed at the top

@@ -88,7 +88,8 @@ def test_box_seen_from_each_side_has_the_same_depth() -> None:
     r = Renderer(CameraConfig(width=64, height=64))
     packed = pack(scene)
     centre_px = []
-    for rot, (x, y) in {0: (1.75, 0.5), 90: (0.5, 1.75), 180: (1.75, 3.0), 270: (3.0, 1.75)}.items():
+    views = {0: (1.75, 0.5), 90: (0.5, 1.75), 180: (1.75, 3.0), 270: (3.0, 1.75)}
+    for rot, (x, y) in views.items():
         frame = r.render(packed, CameraPose(x, y, EYE, rot, 0))
         sel = frame.instance_ids == obj.instance_id
         centre_px.append(int(sel.sum()))

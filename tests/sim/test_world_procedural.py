@@ -162,9 +162,10 @@ def test_every_receptacle_is_reachable(index: int) -> None:
     missing = []
     for o in s.objects.values():
         fixed = o.kind.receptacle and not o.kind.movable_receptacle
-        if (fixed or o.kind.toggleable or o.kind.openable) and not is_hidden(s, o):
-            if not interaction_poses(s, renderer, o.object_id, start=start, packed=packed):
-                missing.append(o.object_id)
+        wanted = (fixed or o.kind.toggleable or o.kind.openable) and not is_hidden(s, o)
+        if wanted and not interaction_poses(s, renderer, o.object_id, start=start,
+                                            packed=packed):
+            missing.append(o.object_id)
     assert not missing, f'{s.name}: not reachable: {missing}'
 
 
@@ -183,3 +184,12 @@ def test_contents_of_closed_receptacles_are_reachable_once_open(index: int) -> N
     missing = [o.object_id for o in inside
                if not interaction_poses(s, renderer, o.object_id, packed=packed)]
     assert len(missing) <= len(inside) // 4, missing
+
+
+def test_seed_spaces_are_disjoint_streams() -> None:
+    from amslam_sim.splits import LayoutKey, layout_rng
+
+    firsts = {space: layout_rng(LayoutKey(space, 'kitchen', 0), 0).integers(2**62)
+              for space in ('train', 'valid_unseen', 'test_unseen')}
+    assert len(set(firsts.values())) == 3
+    assert layout_rng(LayoutKey('train', 'kitchen', 0), 0).integers(2**62) == firsts['train']

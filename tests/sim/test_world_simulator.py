@@ -126,7 +126,7 @@ def test_reset_errors_are_value_errors_with_messages() -> None:
 
 
 def test_observation_shapes_and_instance_table() -> None:
-    sim, table, apple = small_world(width=128, height=96)
+    sim, _, apple = small_world(width=128, height=96)
     obs = sim.observe()
     assert obs.rgb.shape == (96, 128, 3) and obs.rgb.dtype == np.uint8
     assert obs.depth.shape == (96, 128) and obs.depth.dtype == np.float32
