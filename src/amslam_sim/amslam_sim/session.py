@@ -1,0 +1,144 @@
+"""One benchmark episode at a time: what sim_node serves, free of ROS.
+
+:class:`EpisodeSession` owns the simulator and the current task. It resets from any benchmark
+split, steps, judges the goal conditions, and answers the oracle queries (ground-truth subgoals,
+object masks, the expert's navigation) that oracle variants of the agent use. Every method either
+succeeds or raises :class:`SessionError` with a message, leaving the episode as it was.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from amslam_sim import benchmark
+from amslam_sim.benchmark import SubgoalSpec, TaskSpec
+from amslam_sim.errors import SimError
+from amslam_sim.simulator import Observation, SimConfig, Simulator, StepResult
+
+
+class SessionError(ValueError):
+    """A request sim_node refuses (with the reason); nothing changed."""
+
+
+@dataclass(frozen=True)
+class GoalStatus:
+    success: bool
+    met: int
+    total: int
+
+
+@dataclass(frozen=True)
+class ObjectMask:
+    object_id: str
+    mask: np.ndarray  # bool [H, W]
+
+    @property
+    def area(self) -> int:
+        return int(self.mask.sum())
+
+
+@dataclass(frozen=True)
+class ExpertRoute:
+    actions: tuple[str, ...]
+    x: float
+    y: float
+    rotation_deg: int
+    horizon_deg: int
+
+
+class EpisodeSession:
+    """The simulator plus the task being run in it."""
+
+    def __init__(self, config: SimConfig | None = None) -> None:
+        self.sim = Simulator(config)
+        self.task: TaskSpec | None = None
+
+    @property
+    def config(self) -> SimConfig:
+        return self.sim.config
+
+    def reset(self, split: str, index: int, seed: int) -> TaskSpec:
+        """Load (split, index, seed): a fresh scene and its task."""
+        try:
+            spec = benchmark.episode(split, index, seed)
+        except SimError as error:
+            raise SessionError(str(error)) from error
+        self.sim.reset_scene(spec.scene, split, index, seed)
+        self.task = spec.task
+        return spec.task
+
+    def _require_task(self) -> TaskSpec:
+        if self.task is None:
+            raise SessionError('no episode: call /sim/reset first')
+        return self.task
+
+    def step(self, action: str, mask: np.ndarray | None) -> StepResult:
+        """One action; bad input comes back as a failed StepResult with ``error`` set."""
+        self._require_task()
+        return self.sim.step(action, mask)
+
+    def observe(self) -> Observation:
+        self._require_task()
+        return self.sim.observe()
+
+    def evaluate(self) -> GoalStatus:
+        """ALFRED's goal conditions of the current task in the current state."""
+        from amslam_sim import goals
+
+        task = self._require_task()
+        met, total = goals.goal_conditions(task.task_type, task.pddl, self.sim.scene,
+                                           self.sim.state.held_object)
+        return GoalStatus(met == total, met, total)
+
+    # -- oracle queries (ground truth: only oracle variants may use them) -------------------------
+    def gt_subgoals(self) -> tuple[SubgoalSpec, ...]:
+        return self._require_task().subgoals
+
+    def gt_object_mask(self, object_type: str, prefer_object_id: str = '') -> ObjectMask:
+        """The mask of ``prefer_object_id`` if visible, else of the largest visible instance of
+        ``object_type`` in the current frame."""
+        self._require_task()
+        scene = self.sim.scene
+        if prefer_object_id:
+            if prefer_object_id not in scene.objects:
+                raise SessionError(f"unknown objectId '{prefer_object_id}'")
+            mask = self.sim.object_mask(prefer_object_id)
+            if mask.any():
+                return ObjectMask(prefer_object_id, mask)
+        candidates = [o.object_id for o in scene.of_type(object_type)]
+        if not candidates and not prefer_object_id:
+            raise SessionError(f"no object of type '{object_type}' in this scene")
+        best: ObjectMask | None = None
+        for object_id in candidates:
+            mask = self.sim.object_mask(object_id)
+            if mask.any() and (best is None or mask.sum() > best.area):
+                best = ObjectMask(object_id, mask)
+        if best is None:
+            raise SessionError(f"no '{object_type}' is visible in the current frame")
+        return best
+
+    def expert_navigation(self, subgoal_index: int, displacement_cells: int,
+                          random_horizon: bool, seed: int) -> ExpertRoute:
+        """The expert's navigation from the current pose to a GotoLocation subgoal's pose."""
+        from amslam_sim import expert
+
+        task = self._require_task()
+        if not 0 <= subgoal_index < len(task.subgoals):
+            raise SessionError(f'subgoal index {subgoal_index} out of range '
+                               f'(0..{len(task.subgoals) - 1})')
+        if task.subgoals[subgoal_index].type != 'GotoLocation':
+            raise SessionError(f'subgoal {subgoal_index} is '
+                               f'{task.subgoals[subgoal_index].type}, not GotoLocation')
+        if displacement_cells < 0:
+            raise SessionError('displacement_cells must be >= 0')
+        try:
+            route = expert.navigation_route(self.sim, task, subgoal_index,
+                                            displacement_cells=displacement_cells,
+                                            random_horizon=random_horizon,
+                                            rng=np.random.default_rng(seed))
+        except SimError as error:
+            raise SessionError(str(error)) from error
+        return ExpertRoute(tuple(route.actions), route.x, route.y, route.rotation_deg,
+                           route.horizon_deg)
