@@ -185,3 +185,17 @@ def test_topdown_picture(tmp_path) -> None:
 def test_config_is_frozen() -> None:
     with pytest.raises(AttributeError):
         SimConfig().width = 10  # type: ignore[misc]
+
+
+def test_metadata_and_interaction_poses() -> None:
+    sim, table, apple = small_world()
+    meta = {m['objectId']: m for m in sim.object_metadata()}
+    assert meta[apple.object_id]['parentReceptacles'] == [table.object_id]
+    assert apple.object_id in meta[table.object_id]['receptacleObjectIds']
+    assert meta[apple.object_id]['visible'] and meta[apple.object_id]['objectType'] == 'Apple'
+    assert not meta[apple.object_id]['isPickedUp']
+    sim.set_agent_pose(Pose(1, 1, 180, 30))
+    poses = sim.interaction_poses(apple.object_id, limit=2)
+    assert len(poses) == 2
+    sim.set_agent_pose(poses[0])
+    assert sim.step('PickupObject', mask_of(sim, apple.object_id)).success

@@ -243,7 +243,33 @@ class Simulator:
         return {by_iid[i].object_id: float(best[i]) for i in np.flatnonzero(best <= limit)
                 if i in by_iid}
 
-    def topdown(self, cell_px: int = 16):
+    def object_metadata(self) -> list[dict[str, object]]:
+        """ALFRED-like metadata of every object: objectId, objectType, states, parentReceptacles,
+        receptacleObjectIds, position (box centre, world metres x, y, z), bbox, visible (within
+        the visibility distance in the current frame)."""
+        visible = self.visible_objects()
+        out = []
+        for obj in self.scene.objects.values():
+            meta = obj.states()
+            b = obj.bbox
+            meta.update(position=b.centre, bbox=(b.lo, b.hi), visible=obj.object_id in visible,
+                        receptacleObjectIds=[c.object_id for c in self.scene.children(
+                            obj.object_id)])
+            out.append(meta)
+        return out
+
+    def interaction_poses(self, object_id: str, limit: int = 1,
+                          min_pixels: int = 1) -> list[Pose]:
+        """Poses reachable from the agent's cell from which the object can be interacted with
+        (visible within the visibility distance, outside its door sweep); see reachability."""
+        from amslam_sim.reachability import interaction_poses
+
+        p = self._episode.pose
+        return interaction_poses(self.scene, self.renderer, object_id,
+                                 self.config.visibility_distance_m, limit, min_pixels,
+                                 start=(p.i, p.j), packed=self._packed())
+
+    def topdown(self, cell_px: int = 16) -> np.ndarray:
         """Top-down debug image (uint8 [H, W, 3] RGB): navigable cells, objects, agent arrow."""
         from amslam_sim.topdown import draw
 
