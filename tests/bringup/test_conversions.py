@@ -47,7 +47,7 @@ def test_empty_image_is_no_mask() -> None:
     (lambda m: setattr(m, 'step', 7), 'needs step'),
     (lambda m: setattr(m, 'data', bytes(5)), 'bytes'),
 ])
-def test_malformed_images_are_refused(mutate, message: str) -> None:  # noqa: ANN001
+def test_malformed_images_are_refused(mutate, message: str) -> None:
     msg = to_image_msg(np.zeros((3, 4), np.uint8))
     mutate(msg)
     with pytest.raises(ImageFormatError, match=message):

@@ -37,6 +37,8 @@ def build_parser() -> argparse.ArgumentParser:
     sub = parser.add_subparsers(dest='command', required=True)
     up = sub.add_parser('up', help='start the whole graph and keep it running (Ctrl-C stops)')
     _common(up)
+    up.add_argument('--only', nargs='+', metavar='NODE', default=None,
+                    help='start only these nodes of the graph (for debugging)')
     from amslam_bringup import episodes
 
     episodes.add_episode_parser(sub, _common)
@@ -71,6 +73,18 @@ def run_graph(
         log('graph stopped')
 
 
+def select_nodes(specs: list[NodeSpec], names: list[str] | None) -> list[NodeSpec]:
+    """The specs named (all when ``names`` is None); SystemExit listing the known names."""
+    if names is None:
+        return specs
+    known = {spec.name: spec for spec in specs}
+    unknown = [n for n in names if n not in known]
+    if unknown:
+        raise SystemExit(f"orchestrate.py: unknown node(s) {', '.join(unknown)} "
+                         f"(known: {', '.join(known)})")
+    return [known[n] for n in names]
+
+
 def _keep_up(_probe: Any, launcher: GraphLauncher) -> int:
     log('graph is up; Ctrl-C stops it')
     for name, pid in launcher.pids().items():
@@ -83,7 +97,7 @@ def _keep_up(_probe: Any, launcher: GraphLauncher) -> int:
 def main(argv: list[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
     if args.command == 'up':
-        return run_graph(args, amslam_graph(), _keep_up)
+        return run_graph(args, select_nodes(amslam_graph(), args.only), _keep_up)
     return args.handler(args)
 
 
