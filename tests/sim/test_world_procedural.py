@@ -193,3 +193,32 @@ def test_seed_spaces_are_disjoint_streams() -> None:
               for space in ('train', 'valid_unseen', 'test_unseen')}
     assert len(set(firsts.values())) == 3
     assert layout_rng(LayoutKey('train', 'kitchen', 0), 0).integers(2**62) == firsts['train']
+
+
+_DIGEST = '''
+import hashlib
+from amslam_sim.simulator import Simulator
+sim = Simulator()
+sim.reset('valid_unseen', 1, seed=3)
+h = hashlib.sha256()
+for action in ('RotateLeft', 'MoveAhead', 'LookDown'):
+    sim.step(action)
+    obs = sim.observe()
+    h.update(obs.rgb.tobytes() + obs.depth.tobytes() + obs.instance_ids.tobytes())
+h.update(repr(sorted(sim.instance_table().items())).encode())
+print(h.hexdigest())
+'''
+
+
+def test_frames_are_identical_across_processes() -> None:
+    import os
+    import subprocess
+    import sys
+
+    digests = set()
+    for hash_seed in ('1', '2'):
+        env = dict(os.environ, PYTHONHASHSEED=hash_seed)
+        out = subprocess.run([sys.executable, '-c', _DIGEST], env=env, check=True,
+                             capture_output=True, text=True, timeout=120)
+        digests.add(out.stdout.strip())
+    assert len(digests) == 1

@@ -109,15 +109,16 @@ def _choose(cands: np.ndarray, prefer: tuple[float, float] | None,
 def find_placement(scene: Scene, receptacle: SceneObject, size: Vec3,
                    prefer: tuple[float, float] | None = None,
                    rng: np.random.Generator | None = None, turn: bool = True,
-                   ignore: str | None = None, prefer_z: float | None = None) -> Placement | None:
+                   ignore: str | None = None, prefer_z: float | None = None,
+                   max_z: float | None = None) -> Placement | None:
     """A free spot for an object of ``size`` on the receptacle, or None.
 
     With ``rng`` the surface and spot are random; otherwise the first surface with room (the one
     just below ``prefer_z`` first, when given) and the spot on it nearest ``prefer`` (world x, y),
-    or nearest the surface centre. ``turn=False``
+    or nearest the surface centre. ``max_z`` skips higher surfaces. ``turn=False``
     keeps the orientation (objects holding others).
     """
-    surfaces = list(receptacle.surfaces)
+    surfaces = [s for s in receptacle.surfaces if max_z is None or s.z <= max_z]
     if rng is not None:
         surfaces = [surfaces[k] for k in rng.permutation(len(surfaces))]
     elif prefer_z is not None:

@@ -47,6 +47,7 @@ FILL: dict[str, tuple[float, int]] = {
     'HandTowelHolder': (1.0, 1), 'ToiletPaperHanger': (0.9, 1),
 }
 IN_MOVABLE_P = 0.25
+FLAT_M, FLAT_MAX_Z_M = 0.06, 1.3  # objects flatter than this never go on surfaces above that
 DIRTY_P = 0.3
 _HIDDEN_WEIGHT = 0.35  # must-have objects go into closed receptacles less often
 
@@ -54,7 +55,9 @@ _HIDDEN_WEIGHT = 0.35  # must-have objects go into closed receptacles less often
 def spawn(scene: Scene, rng: np.random.Generator, object_type: str,
           receptacle: SceneObject) -> SceneObject | None:
     """Put a new object of a type at a random free spot of the receptacle (None if no room)."""
-    spot = find_placement(scene, receptacle, kind(object_type).size, rng=rng)
+    size = kind(object_type).size
+    high = FLAT_MAX_Z_M if size[2] < FLAT_M else None   # flat things out of sight up high
+    spot = find_placement(scene, receptacle, size, rng=rng, max_z=high)
     if spot is None:
         return None
     states = {'is_dirty': bool(rng.random() < DIRTY_P)} if kind(object_type).dirtyable else {}
