@@ -1,0 +1,69 @@
+"""Episode benchmark: agent steps per second through the real node graph.
+
+    .venv/bin/python bench/episode.py [--split valid_unseen] [--episodes 3]
+                                      [--variant oracle-random-explore]
+
+Starts the whole graph (every node its own process, loopback DDS, a private ROS_DOMAIN_ID),
+runs the episodes one after another and prints one JSON object: agent steps (simulator steps,
+exploration and execution together) per second of wall time, per episode and overall, and the
+graph's start-up time. Target: agent_steps_per_s >= 20.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+import time
+from pathlib import Path
+from typing import Any
+
+from amslam_bringup.episodes import EpisodeRequest, GraphClient
+from amslam_bringup.graph import amslam_graph
+from amslam_bringup.launcher import GraphLauncher
+from amslam_bringup.orchestrate import run_graph
+from amslam_bringup.variants import DEFAULT_VARIANT, VARIANTS, variant
+
+
+def main() -> int:
+    parser = argparse.ArgumentParser(description=__doc__.split('\n')[0])
+    parser.add_argument('--split', default='valid_unseen')
+    parser.add_argument('--episodes', type=int, default=3)
+    parser.add_argument('--variant', default=DEFAULT_VARIANT, choices=sorted(VARIANTS))
+    parser.add_argument('--run-root', type=Path, default=Path('runs'))
+    parser.add_argument('--domain-id', type=int, default=None)
+    parser.add_argument('--ready-timeout', type=float, default=120.0)
+    args = parser.parse_args()
+    args.command = 'bench-episode'
+    chosen = variant(args.variant)
+    started = time.monotonic()
+    report: dict[str, Any] = {'split': args.split, 'variant': chosen.name, 'episodes': []}
+
+    def body(probe: Any, launcher: GraphLauncher) -> int:
+        report['graph_startup_s'] = round(time.monotonic() - started, 2)
+        client = GraphClient(probe, launcher)
+        for index in range(args.episodes):
+            row = client.run(EpisodeRequest(args.split, index, 0), chosen)
+            report['episodes'].append({
+                'index': index, 'task_type': row['task_type'], 'steps': row['steps'],
+                'wall_time_s': row['wall_time_s'],
+                'agent_steps_per_s': round(row['steps'] / row['wall_time_s'], 2),
+                'success': row['success'],
+            })
+        return 0
+
+    code = run_graph(args, amslam_graph(chosen.overrides), body)
+    if code != 0:
+        return code
+    steps = sum(e['steps'] for e in report['episodes'])
+    wall = sum(e['wall_time_s'] for e in report['episodes'])
+    report['agent_steps'] = steps
+    report['wall_time_s'] = round(wall, 2)
+    report['agent_steps_per_s'] = round(steps / wall, 2) if wall > 0 else 0.0
+    report['target_met'] = report['agent_steps_per_s'] >= 20.0
+    print(json.dumps(report, indent=2))
+    return 0
+
+
+if __name__ == '__main__':
+    sys.exit(main())
