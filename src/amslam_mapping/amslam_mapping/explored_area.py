@@ -74,6 +74,23 @@ class ExploredArea:
         """Move the agent marker without marking (e.g. for injected steps the policy masks)."""
         self.pose = MapPose(*(int(v) for v in map_pose))
 
+    @classmethod
+    def from_allocentric(cls, cells: np.ndarray, pose: MapPose | Sequence[int] | None = None,
+                         backend: str = 'integer') -> ExploredArea:
+        """Rebuild an area from an :meth:`allocentric` map ``[G, G]`` (e.g. a received message).
+
+        Every cell > 0 counts as explored, the agent mark (2) included: the agent's cell is
+        marked by every update at that pose.
+        """
+        cells = np.asarray(cells)
+        if cells.ndim != 2 or cells.shape[0] != cells.shape[1]:
+            raise ValueError(f'explored area must be a square [G, G] map, got {cells.shape}')
+        area = cls(size=cells.shape[0], backend=backend)
+        area._grid[0] = (cells > 0).astype(np.float32)
+        if pose is not None:
+            area.set_pose(pose)
+        return area
+
     def allocentric(self, mark_agent: bool = True) -> np.ndarray:
         """The aggregated explored area in the map frame, ``float32 [G, G]``.
 

@@ -13,9 +13,11 @@ cells to the left. Channels 0..19 are ``LARGE_TYPES``, channel 20 is navigable.
 from __future__ import annotations
 
 from abc import ABC, abstractmethod
+from collections import OrderedDict
 from collections.abc import Mapping, Sequence
 
 import numpy as np
+
 from amslam_sim.vocabulary import MAP_CHANNELS, NAVIGABLE_CHANNEL, map_channel
 
 from .camera import CameraModel
@@ -33,6 +35,8 @@ LOCAL_ANCHOR = (LOCAL_DEPTH - 1, LOCAL_WIDTH // 2)
 """The agent's cell in the local patch, ``(9, 3)``."""
 MAX_FRAMES = 3
 """Frames per pose the predictor consumes (the zigzag gives 3 horizons)."""
+_COUNT_CACHE_SIZE = 8
+_Counts = tuple[np.ndarray, np.ndarray, np.ndarray]
 
 
 class LocalPredictor(ABC):
@@ -93,11 +97,13 @@ class OracleLocalPredictor(LocalPredictor):
         self.min_floor_points = min_floor_points
         self.min_object_points = min_object_points
         self.mark_agent_cell = mark_agent_cell
+        self._counts: OrderedDict[int, tuple[Frame, _Counts]] = OrderedDict()
         self.set_id_table(id_table)
 
     def set_id_table(self, id_table: Mapping[int, IdTableEntry]) -> None:
         """Replace the instance table (e.g. after slicing created new instances)."""
         self._id_channel = {i: map_channel(t) for i, t in types_of(id_table).items()}
+        self._counts.clear()
 
     def _channels_of(self, ids: np.ndarray) -> np.ndarray:
         """Map channel (-1 for none) of every pixel of an ``int [H, W]`` id image."""
@@ -113,25 +119,10 @@ class OracleLocalPredictor(LocalPredictor):
         obstacle = np.zeros(n_cells, dtype=np.int64)
         objects = np.zeros((self.n_channels - 1) * n_cells, dtype=np.int64)
         for frame in frames:
-            if frame.depth_m is None or frame.instance_ids is None:
-                raise ValueError('OracleLocalPredictor needs depth_m and instance_ids')
-            pts = self.camera.backproject(frame.depth_m, frame.horizon_deg)
-            ok = np.isfinite(pts).all(axis=-1) & (frame.depth_m > 0)
-            ahead = np.floor(pts[..., 0] / CELL_SIZE_M + 0.5).astype(np.int64)
-            lateral = np.floor(pts[..., 1] / CELL_SIZE_M + 0.5).astype(np.int64)
-            i = LOCAL_ANCHOR[0] - ahead
-            j = LOCAL_ANCHOR[1] + lateral
-            ok &= (i >= 0) & (i < self.depth) & (j >= 0) & (j < self.width)
-            cell = np.where(ok, i * self.width + j, 0)
-            h = pts[..., 2]
-            is_floor = ok & (h <= self.floor_max_height_m)
-            is_obst = ok & (h > self.obstacle_min_height_m) & (h <= self.obstacle_max_height_m)
-            floor += np.bincount(cell[is_floor], minlength=n_cells)
-            obstacle += np.bincount(cell[is_obst], minlength=n_cells)
-            chan = self._channels_of(frame.instance_ids)
-            is_obj = ok & (chan >= 0)
-            objects += np.bincount(chan[is_obj] * n_cells + cell[is_obj],
-                                   minlength=objects.size)
+            f_floor, f_obstacle, f_objects = self._frame_counts(frame)
+            floor += f_floor
+            obstacle += f_obstacle
+            objects += f_objects
         patch = np.zeros((self.n_channels, self.depth, self.width), dtype=np.float32)
         patch[:NAVIGABLE_CHANNEL] = (objects.reshape(-1, self.depth, self.width)
                                      >= self.min_object_points)
@@ -140,3 +131,42 @@ class OracleLocalPredictor(LocalPredictor):
         if self.mark_agent_cell:
             patch[NAVIGABLE_CHANNEL, LOCAL_ANCHOR[0], LOCAL_ANCHOR[1]] = 1.0
         return patch
+
+    def _frame_counts(self, frame: Frame) -> _Counts:
+        """Per-cell point counts of one frame (floor, obstacle, objects), memoised per frame.
+
+        A frame is predicted once alone and again with the other frames of its pose (the
+        mapping node previews the current pose's map at every frame), so the counts of the last
+        few frames are kept, keyed by the frame object itself.
+        """
+        cached = self._counts.get(id(frame))
+        if cached is not None and cached[0] is frame:
+            return cached[1]
+        counts = self._count_points(frame)
+        self._counts[id(frame)] = (frame, counts)
+        while len(self._counts) > _COUNT_CACHE_SIZE:
+            self._counts.popitem(last=False)
+        return counts
+
+    def _count_points(self, frame: Frame) -> _Counts:
+        if frame.depth_m is None or frame.instance_ids is None:
+            raise ValueError('OracleLocalPredictor needs depth_m and instance_ids')
+        n_cells = self.depth * self.width
+        pts = self.camera.backproject(frame.depth_m, frame.horizon_deg)
+        ok = np.isfinite(pts).all(axis=-1) & (frame.depth_m > 0)
+        ahead = np.floor(pts[..., 0] / CELL_SIZE_M + 0.5).astype(np.int64)
+        lateral = np.floor(pts[..., 1] / CELL_SIZE_M + 0.5).astype(np.int64)
+        i = LOCAL_ANCHOR[0] - ahead
+        j = LOCAL_ANCHOR[1] + lateral
+        ok &= (i >= 0) & (i < self.depth) & (j >= 0) & (j < self.width)
+        cell = np.where(ok, i * self.width + j, 0)
+        h = pts[..., 2]
+        is_floor = ok & (h <= self.floor_max_height_m)
+        is_obst = ok & (h > self.obstacle_min_height_m) & (h <= self.obstacle_max_height_m)
+        floor = np.bincount(cell[is_floor], minlength=n_cells)
+        obstacle = np.bincount(cell[is_obst], minlength=n_cells)
+        chan = self._channels_of(frame.instance_ids)
+        is_obj = ok & (chan >= 0)
+        objects = np.bincount(chan[is_obj] * n_cells + cell[is_obj],
+                              minlength=(self.n_channels - 1) * n_cells)
+        return floor, obstacle, objects

@@ -12,6 +12,7 @@ from collections.abc import Sequence
 
 import numpy as np
 import torch
+
 from amslam_sim.vocabulary import LARGE_TYPES, NAVIGABLE_CHANNEL, is_large, map_channel
 
 from .errors import NotObservedError, UnknownClassError
@@ -94,6 +95,13 @@ class SemanticMap:
             raise ValueError(f'confidences must be [21, G, G], got {conf.shape}')
         m = cls(size=conf.shape[1], backend=backend)
         m._conf[:] = conf
+        return m
+
+    def copy(self) -> SemanticMap:
+        """An independent map with the same settings and confidences."""
+        m = SemanticMap(size=self.size, backend=self.backend, patch_mask=self.patch_mask)
+        m._conf[:] = self._conf
+        m.n_updates = self.n_updates
         return m
 
     @property

@@ -87,6 +87,20 @@ class MappingPipeline:
     def _predict(self, pose: MapPose, frames: list[Frame]) -> None:
         self.semantic_map.update(pose, self.predictor.predict(frames))
 
+    def current_map(self) -> SemanticMap:
+        """The semantic map including the frames of the current pose, as a copy.
+
+        The frames of the pose being collected are aggregated only when the agent leaves it
+        (or on :meth:`flush`); this preview adds their prediction to a copy without committing
+        it, so a consumer sees every frame up to the latest one. Max-pooling makes committing
+        the full group later give the same map as this preview when the group is complete.
+        """
+        preview = self.semantic_map.copy()
+        frames = self.grouper.current()
+        if frames and self.grouper.pose is not None:
+            preview.update(self.grouper.pose, self.predictor.predict(frames))
+        return preview
+
     def flush(self) -> None:
         """Predict and aggregate the frames of the current pose (end of exploration)."""
         done = self.grouper.flush()

@@ -94,6 +94,18 @@ class SmallObjectStore:
         # Largest area; among equals the earliest-inserted (stable max).
         return max(matches, key=lambda o: o.area)
 
+    def observations(self) -> list[ObjectObservation]:
+        """The best sighting of every detected type, in first-seen order."""
+        return list(self._best.values())
+
+    def restore(self, observations: Iterable[ObjectObservation]) -> None:
+        """Replace the contents by ``observations`` (one per type, e.g. from a message)."""
+        self._best = {}
+        for obs in observations:
+            if obs.object_type in self._best:
+                raise ValueError(f'two sightings of {obs.object_type}')
+            self._best[obs.object_type] = obs
+
     def seen_types(self) -> list[str]:
         """Types with at least one recorded sighting, in first-seen order."""
         return list(self._best)

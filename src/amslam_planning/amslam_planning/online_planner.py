@@ -11,9 +11,10 @@ from collections.abc import Collection, Iterable
 from dataclasses import dataclass
 
 import numpy as np
+
 from amslam_mapping.map_frame import MapPose
 
-from .dijkstra import plan_path
+from .dijkstra import plan_path, reachable_cells
 from .errors import NoPathError
 from .waypoints import Waypoint, WaypointGenerator
 
@@ -26,6 +27,19 @@ def free_cells(navigable: np.ndarray, visited: Iterable[tuple[int, int]] = (),
         if 0 <= r < free.shape[0] and 0 <= c < free.shape[1]:
             free[r, c] = True
     return free
+
+
+def start_boxed_in(free: np.ndarray, start: MapPose | tuple[int, int, int]) -> bool:
+    """True when the agent at ``start`` can reach no other cell (every way out is blocked).
+
+    The planner answers START_BLOCKED then rather than NO_PATH: the start, not the goal, is the
+    problem (for example a start pose the map believes is inside furniture).
+    """
+    free = np.asarray(free, dtype=bool)
+    start = MapPose(*(int(v) for v in start))
+    if not (0 <= start.row < free.shape[0] and 0 <= start.col < free.shape[1]):
+        return True
+    return int(reachable_cells(free, start).sum()) <= 1
 
 
 @dataclass(frozen=True)
