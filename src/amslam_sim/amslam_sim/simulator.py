@@ -25,6 +25,7 @@ from amslam_sim import navigation
 from amslam_sim.agent import AgentPose, AgentState
 from amslam_sim.drawlist import pack
 from amslam_sim.errors import SimError
+from amslam_sim.geometry import GRID_M, HALF_CELL_M
 from amslam_sim.interaction import Context, interact
 from amslam_sim.render import CameraConfig, CameraPose, Frame, PackedScene, Renderer
 from amslam_sim.scene import Pose, Scene
@@ -381,7 +382,8 @@ class Simulator:
         scene = self.scene
         if not navigation.is_free(scene.floor, scene.origin, i, j):
             return 'outside the room (wall)'
-        x0, y0, x1, y1 = i * 0.25 - 0.125, j * 0.25 - 0.125, i * 0.25 + 0.125, j * 0.25 + 0.125
+        x, y, h = i * GRID_M, j * GRID_M, HALF_CELL_M
+        x0, y0, x1, y1 = x - h, y - h, x + h, y + h
         for obj in scene.objects.values():
             if obj.blocks_floor and obj.parent is None and not obj.is_picked_up and any(
                     b.overlaps_xy(x0, y0, x1, y1, 1e-3) and b.lo[2] < navigation.AGENT_HEIGHT_M

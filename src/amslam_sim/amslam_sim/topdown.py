@@ -7,6 +7,7 @@ are not drawn.
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from pathlib import Path
 
 import cv2
@@ -52,7 +53,8 @@ def draw(scene: Scene, grid: np.ndarray, origin: tuple[int, int], pose: AgentPos
     return img
 
 
-def _agent(img: np.ndarray, px, pose: AgentPose, cell_px: int) -> None:
+def _agent(img: np.ndarray, px: Callable[[float, float], tuple[int, int]], pose: AgentPose,
+           cell_px: int) -> None:
     x, y = pose.xy
     di, dj = heading(pose.rotation_deg)
     c = px(x, y)
