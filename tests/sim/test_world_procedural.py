@@ -12,7 +12,7 @@ from amslam_sim.catalogue import SMALL_TYPES
 from amslam_sim.drawlist import is_hidden, pack
 from amslam_sim.reachability import interaction_poses
 from amslam_sim.render import CameraConfig, Renderer
-from amslam_sim.simulator import Simulator
+from amslam_sim.simulator import SimConfig, Simulator
 from amslam_sim.splits import LAYOUT_SPACE, ROOM_TYPES, SPLITS, layout_key
 from amslam_sim.vocabulary import LARGE_TYPES, map_type
 
@@ -197,7 +197,7 @@ def test_seed_spaces_are_disjoint_streams() -> None:
 
 _DIGEST = '''
 import hashlib
-from amslam_sim.simulator import Simulator
+from amslam_sim.simulator import SimConfig, Simulator
 sim = Simulator()
 sim.reset('valid_unseen', 1, seed=3)
 h = hashlib.sha256()
@@ -222,3 +222,24 @@ def test_frames_are_identical_across_processes() -> None:
                              capture_output=True, text=True, timeout=120)
         digests.add(out.stdout.strip())
     assert len(digests) == 1
+
+
+@pytest.mark.parametrize('index', [2, 55])
+def test_contents_can_be_reached_after_opening_with_the_action(index: int) -> None:
+    sim = Simulator(SimConfig(width=150, height=150))
+    sim.reset('train', index)
+    found = total = 0
+    for d in [o for o in sim.scene.objects.values() if o.kind.openable and not o.kind.pickupable]:
+        kids = [c.object_id for c in sim.scene.children(d.object_id) if c.kind.pickupable]
+        if not kids:
+            continue
+        snap = sim.snapshot()
+        poses = sim.interaction_poses(d.object_id)
+        assert poses, d.object_id
+        sim.set_agent_pose(poses[0])
+        r = sim.step('OpenObject', sim.object_mask(d.object_id))
+        assert r.success, r.message
+        total += len(kids)
+        found += sum(bool(sim.interaction_poses(k)) for k in kids)
+        sim.restore(snap)
+    assert total and found >= 0.9 * total
