@@ -65,11 +65,12 @@ def _small(s) -> set[tuple[str, tuple]]:
     return {(o.object_type, o.bbox.lo) for o in s.objects.values() if o.kind.pickupable}
 
 
-def test_seed_and_valid_seen_change_the_arrangement_not_the_layout() -> None:
-    train, seeded, seen = scene('train', 5), scene('train', 5, 7), scene('valid_seen', 5)
+@pytest.mark.parametrize('index', [5, 40, 60, 100])
+def test_seed_and_valid_seen_change_the_arrangement_not_the_layout(index: int) -> None:
+    train, seeded, seen = scene('train', index), scene('train', index, 7), \
+        scene('valid_seen', index)
     assert train.layout_signature() == seeded.layout_signature() == seen.layout_signature()
     assert _small(train) != _small(seeded) and _small(train) != _small(seen)
-    assert train.agent_start != seen.agent_start or _small(train) != _small(seen)
 
 
 def test_unseen_layouts_never_appear_in_train() -> None:

@@ -199,3 +199,14 @@ def test_metadata_and_interaction_poses() -> None:
     assert len(poses) == 2
     sim.set_agent_pose(poses[0])
     assert sim.step('PickupObject', mask_of(sim, apple.object_id)).success
+
+
+def test_bench_prints_the_figures(capsys) -> None:
+    import json
+
+    from amslam_sim import bench
+
+    bench.main(['--steps', '4'])
+    out = json.loads(capsys.readouterr().out)
+    assert {'steps_per_s_300', 'steps_per_s_128', 'scaling_300'} <= set(out)
+    assert out['steps_per_s_300'] > 0 and len(out['scaling_300']) == 4

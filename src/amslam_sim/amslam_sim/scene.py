@@ -215,10 +215,12 @@ class Scene:
         return dataclasses.replace(self, objects=objects)
 
     def layout_signature(self) -> tuple:
-        """What identifies a layout: room type, room size, large objects and their footprints."""
+        """What identifies a layout: room type, room size, and the footprints of large objects
+        and of things standing on the floor (small objects on receptacles are not part of it)."""
         lo, hi = self.shell.bounds.lo, self.shell.bounds.hi
         big = sorted(
             (o.object_type, *(round(v, 2) for v in (*o.closed_bbox.lo[:2], *o.closed_bbox.hi[:2])))
-            for o in self.objects.values() if o.kind.is_large or o.kind.floor_standing
+            for o in self.objects.values()
+            if o.kind.is_large or (o.kind.floor_standing and o.parent is None)
         )
         return (self.room_type, round(hi[0] - lo[0], 2), round(hi[1] - lo[1], 2), tuple(big))
