@@ -17,6 +17,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from functools import cached_property
 
 import numpy as np
 
@@ -80,16 +81,24 @@ class PackedScene:
 @dataclass
 class Frame:
     """One rendered frame: ``rgb`` uint8 [H, W, 3], ``depth`` float32 [H, W] (planar, metres),
-    ``instance_ids`` int32 [H, W], ``face`` int8 [H, W] (face index of the hit), and
-    ``reach`` float32 [H, W]: horizontal distance (metres) from the camera's vertical axis to each
-    pixel's hit point, which is what AI2-THOR's visibility distance limits."""
+    ``instance_ids`` int32 [H, W], ``face`` int8 [H, W] (face index of the hit), the camera
+    ``pose``, and (computed on first use) ``reach`` float32 [H, W]: horizontal distance (metres)
+    from the camera's vertical axis to each pixel's hit point, which is what AI2-THOR's
+    visibility distance limits. ``horizontal`` [H, W] is the horizontal ray length per metre of
+    planar depth."""
 
     rgb: np.ndarray
     depth: np.ndarray
     instance_ids: np.ndarray
     face: np.ndarray
-    reach: np.ndarray
     pose: CameraPose | None = None
+    horizontal: np.ndarray | None = None
+
+    @cached_property
+    def reach(self) -> np.ndarray:
+        if self.horizontal is None:
+            raise ValueError('frame without ray geometry: no reach')
+        return self.depth * self.horizontal
 
 
 def colour_lut(types_by_id: dict[int, str]) -> np.ndarray:
@@ -160,17 +169,12 @@ class Renderer:
         inv_c, inv_q, inv_z = _safe_inverse(d_col), _safe_inverse(d_row), _safe_inverse(d_z)
         col_face = (2 * c + (d_col < 0)).astype(np.int8)                   # [W]
         depth, face = self._shell(scene, o, c, q, inv_c, inv_q, inv_z, col_face, d_row, d_z)
-        box_buf = np.full(depth.shape, -1, dtype=np.int32)
+        ids = scene.shell_ids[face].astype(np.int32)
         if len(scene.ids):
             self._boxes(scene, o, c, q, inv_c, inv_q, inv_z, col_face, d_row, d_z,
-                        depth, face, box_buf)
-            ids = np.where(box_buf >= 0, scene.ids[np.maximum(box_buf, 0)],
-                           scene.shell_ids[face]).astype(np.int32)
-        else:
-            ids = scene.shell_ids[face].astype(np.int32)
-        rgb = scene.lut[ids * 6 + face]
-        depth = depth.astype(np.float32)
-        return Frame(rgb, depth, ids, face, depth * self.horizontal_norm(pose.horizon_deg), pose)
+                        depth, face, ids)
+        rgb = np.take(scene.lut, ids * 6 + face, axis=0)
+        return Frame(rgb, depth, ids, face, pose, self.horizontal_norm(pose.horizon_deg))
 
     def _shell(self, scene: PackedScene, o: np.ndarray, c: int, q: int, inv_c: np.ndarray,
                inv_q: np.ndarray, inv_z: np.ndarray, col_face: np.ndarray, d_row: np.ndarray,
@@ -182,14 +186,15 @@ class Renderer:
         t_z = np.maximum((lo[2] - o[2]) * inv_z, (hi[2] - o[2]) * inv_z)      # [H]
         row_face = np.where(t_z < t_q, 4 + (d_z < 0), 2 * q + (d_row < 0)).astype(np.int8)
         t_row = np.minimum(t_q, t_z)
-        depth = np.minimum(t_row[:, None], t_col[None, :])
+        depth = np.minimum(t_row[:, None], t_col[None, :]).astype(np.float32)
         face = np.where(t_col[None, :] < t_row[:, None], col_face[None, :], row_face[:, None])
         return depth, face.astype(np.int8)
 
     def _boxes(self, scene: PackedScene, o: np.ndarray, c: int, q: int, inv_c: np.ndarray,
                inv_q: np.ndarray, inv_z: np.ndarray, col_face: np.ndarray, d_row: np.ndarray,
-               d_z: np.ndarray, depth: np.ndarray, face: np.ndarray, box_buf: np.ndarray) -> None:
-        """Z-buffer every box into depth / face / box_buf within its exact screen rectangle."""
+               d_z: np.ndarray, depth: np.ndarray, face: np.ndarray, ids: np.ndarray) -> None:
+        """Z-buffer every box into depth / face / ids within its exact screen rectangle
+        (2-D work in float32; the 1-D slab intervals are computed in float64)."""
         lo, hi, near = scene.lo, scene.hi, self.config.near_m
         cn, cf = _slab(lo[:, c] - o[c], hi[:, c] - o[c], inv_c)                 # [N, W]
         qn, qf = _slab(lo[:, q] - o[q], hi[:, q] - o[q], inv_q)                 # [N, H]
@@ -209,14 +214,18 @@ class Renderer:
         u0 = np.argmax(col_ok, axis=1)
         u1 = w - np.argmax(col_ok[:, ::-1], axis=1)
         row_face = row_face.astype(np.int8)
+        rn, rf, cn, cf = (a.astype(np.float32) for a in (rn, rf, cn, cf))
+        box_ids = scene.ids
         for k in todo:
             a0, a1, b0, b1 = v0[k], v1[k], u0[k], u1[k]
             rnk, cnk = rn[k, a0:a1, None], cn[k, None, b0:b1]
             tn = np.maximum(rnk, cnk)
             zr = depth[a0:a1, b0:b1]
-            hit = (tn < np.minimum(rf[k, a0:a1, None], cf[k, None, b0:b1])) & (tn < zr)
+            lim = np.minimum(rf[k, a0:a1, None], cf[k, None, b0:b1])
+            np.minimum(lim, zr, out=lim)
+            hit = tn < lim
             np.copyto(zr, tn, where=hit)
-            np.copyto(box_buf[a0:a1, b0:b1], k, where=hit)
+            np.copyto(ids[a0:a1, b0:b1], box_ids[k], where=hit)
             fk = np.where(cnk > rnk, col_face[None, b0:b1], row_face[k, a0:a1, None])
             np.copyto(face[a0:a1, b0:b1], fk, where=hit)
 
