@@ -64,11 +64,16 @@ def test_a_killed_node_is_reported_by_name(tmp_path: Path) -> None:
         assert sim
         os.kill(sim[0], signal.SIGKILL)
         killed_at = time.monotonic()
+        report = ''
+        while 'died' not in report:
+            report = process.stderr.readline()
+            assert report, 'stderr closed before the death was reported'
+        reported_after = time.monotonic() - killed_at
+        assert "node 'sim_node' died (signal 9)" in report
+        assert reported_after < 2.0
         code = process.wait(timeout=20)
-        stderr = process.stderr.read()
         assert code != 0
-        assert "node 'sim_node' died (signal 9)" in stderr
-        assert time.monotonic() - killed_at < 10
+        assert 'sim_node.log' in process.stderr.read()
     finally:
         stop(process)
 
