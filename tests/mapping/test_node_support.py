@@ -187,3 +187,38 @@ def test_oracle_predictor_memo_gives_the_same_patch() -> None:
     memo.set_id_table({1: 'Floor', 2: 'Cabinet', 3: 'Wall'})     # a new table forgets the memo
     assert not memo._counts
     assert not np.array_equal(memo.predict(frames), fresh[2])
+
+
+def test_stamped_history_latest() -> None:
+    from amslam_mapping.stamp_grouping import StampedHistory
+
+    h = StampedHistory(keep=3)
+    assert h.latest(10) is None
+    h.add(5, 'a')
+    h.add(20, 'c')
+    h.add(9, 'b')
+    assert h.latest(10) == 'b' and h.latest(4) is None and h.latest(100) == 'c'
+    assert h.latest(10, after=9) is None and h.latest(10, after=8) == 'b'
+    h.add(30, 'd')                        # keeps 3: 'a' forgotten
+    assert h.latest(6) is None and h.latest(30) == 'd'
+    h.clear()
+    assert h.latest(100) is None
+
+
+def test_episode_start_rule() -> None:
+    from amslam_mapping.episode_start import EpisodeStart, NoEpisodeStartError
+    from amslam_mapping.map_frame import WorldPose
+
+    ep = EpisodeStart()
+    with pytest.raises(NoEpisodeStartError):
+        ep.to_map(WorldPose(0.0, 0.0, 0))
+    assert not ep.update(5, WorldPose(9.0, 9.0, 0))      # mid-episode before any start: ignored
+    assert ep.start is None
+    assert ep.update(0, WorldPose(1.0, 2.0, 90))          # the start
+    assert not ep.update(0, WorldPose(1.0, 2.0, 90))      # a repeated step-0 state: same episode
+    assert ep.to_map(WorldPose(1.25, 2.0, 90)) == (17, 18, 0)   # one cell east = ahead
+    assert not ep.update(1, WorldPose(1.25, 2.0, 90))
+    assert ep.update(0, WorldPose(3.0, 3.0, 180))         # a new episode after steps
+    assert ep.to_map(WorldPose(3.0, 2.75, 180)) == (17, 18, 0)
+    ep.reset()
+    assert ep.start is None and ep.starts_episode(0) and not ep.starts_episode(1)

@@ -112,3 +112,31 @@ class StampGrouper:
     def _pop(self, stamp: int) -> StampGroup:
         self._released = max(self._released, stamp)
         return self._groups.pop(stamp)
+
+
+class StampedHistory:
+    """The last few items of a stream that is not published every step (e.g. a latched table).
+
+    :meth:`latest` answers "the newest item stamped at or before S" and, for the first frame of
+    an episode, "... and after the previous episode's start" so that a frame is never paired
+    with the previous episode's item.
+    """
+
+    def __init__(self, keep: int = 8) -> None:
+        self.keep = keep
+        self._items: list[tuple[int, Any]] = []
+
+    def clear(self) -> None:
+        self._items.clear()
+
+    def add(self, stamp: int, item: Any) -> None:
+        self._items.append((stamp, item))
+        self._items.sort(key=lambda p: p[0])
+        del self._items[:-self.keep]
+
+    def latest(self, at_or_before: int, after: int | None = None) -> Any | None:
+        """Newest item with ``after < stamp <= at_or_before`` (None if there is none)."""
+        for stamp, item in reversed(self._items):
+            if stamp <= at_or_before:
+                return item if after is None or stamp > after else None
+        return None

@@ -1,0 +1,417 @@
+"""The execution phase as a state machine over a small robot interface (no rclpy).
+
+For every subgoal in order:
+
+- **Navigation** (GotoLocation), ``navigation='planner'``: ask the planner for a waypoint and the
+  Dijkstra actions from the current map pose (the robot waits for the map of the latest step),
+  execute them (a failed MoveAhead re-plans from where the agent is, at most ``max_replans``
+  times), then decide the horizon: ``horizon_strategy='search'`` sweeps {60, 45, 30, 15, 0, -15}
+  and settles on the horizon with the largest target mask of confidence > 0.8 (the container's
+  when the target is never seen; 30 when nothing is), ``'random'`` draws one horizon from
+  {60, ..., -30} with a seeded RNG (no search, no backtracking).
+  ``navigation='expert'`` (ORACLE) executes the simulator expert's actions to the subgoal's
+  interaction pose (optionally displaced / at a random horizon) and keeps its final horizon:
+  the expert's pose is the whole point of the "GT navigation" variants, so there is no search
+  and no backtracking.
+- **Interaction**: the interaction policy turns the subgoal into low-level actions with the
+  object type of each mask; each is executed with the mask source's mask. When one fails (or no
+  mask is to be had), the agent backtracks to the next horizon of h*, h*+15, h*-15 (clipped)
+  and goes on from the failed action (3 tries in all; the current horizon first when it is one
+  of them).
+
+A subgoal that fails is logged and the phase goes on with the next one. The phase stops when the
+subgoals are done, or before a step once the episode has ``max_failures`` failures or
+``max_steps`` steps (the simulator ends the episode there too). Every subgoal gets one log line.
+"""
+
+from __future__ import annotations
+
+from abc import ABC, abstractmethod
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from amslam_mapping.map_frame import MapPose
+from amslam_planning.horizon_search import (
+    HorizonSearch,
+    backtrack_horizons,
+    horizon_actions,
+    random_horizon,
+)
+
+from .interaction_policy import (
+    InteractionContext,
+    InteractionPlanError,
+    InteractionPolicy,
+    InteractionStep,
+    MaskSource,
+)
+from .subgoal_source import Subgoal
+
+HORIZON_UNKNOWN = -1000
+NAVIGATIONS = ('planner', 'expert')
+HORIZON_STRATEGIES = ('search', 'random')
+DONE, FAILURES, STEPS, ERROR = 'done', 'failures', 'steps', 'error'
+
+
+@dataclass(frozen=True)
+class RobotState:
+    """The agent after a step (world frame, as AgentState)."""
+
+    x: float
+    y: float
+    rotation: int
+    horizon: int
+    step_count: int = 0
+    failure_count: int = 0
+    episode_done: bool = False
+    held_type: str = ''
+    held_id: str = ''
+
+
+@dataclass(frozen=True)
+class StepOutcome:
+    success: bool
+    message: str
+    state: RobotState
+
+
+@dataclass(frozen=True)
+class WaypointInfo:
+    """A waypoint the phase used (map frame; horizon decided on arrival)."""
+
+    row: int
+    col: int
+    rotation: int
+    horizon: int
+    source: str
+    reason: str
+
+
+@dataclass(frozen=True)
+class PlanOutcome:
+    success: bool
+    message: str
+    error_code: str = ''
+    waypoint: WaypointInfo | None = None
+    actions: tuple[str, ...] = ()
+
+
+@dataclass(frozen=True)
+class ExpertOutcome:
+    success: bool
+    message: str
+    actions: tuple[str, ...] = ()
+    goal_x: float = 0.0
+    goal_y: float = 0.0
+    goal_rotation: int = 0
+    goal_horizon: int = 30
+
+
+class Robot(ABC):
+    """What the phase needs from the world: the node implements it with services."""
+
+    @abstractmethod
+    def state(self) -> RobotState:
+        """The current state."""
+
+    @abstractmethod
+    def step(self, action: str, mask: np.ndarray | None = None) -> StepOutcome:
+        """Execute one action (interactions with a ``bool [H, W]`` mask)."""
+
+    @abstractmethod
+    def plan(self, target: str, container: str, start: MapPose) -> PlanOutcome:
+        """Waypoint and actions for a target class, on the map of the latest step."""
+
+    @abstractmethod
+    def expert_navigation(self, subgoal_index: int, displacement_cells: int,
+                          random_horizon: bool, seed: int) -> ExpertOutcome:
+        """ORACLE: the expert's actions to a navigation subgoal's interaction pose."""
+
+    @abstractmethod
+    def world_to_map(self, x: float, y: float, rotation: int) -> MapPose:
+        """A world pose in the map frame of this episode."""
+
+    def map_pose(self) -> MapPose:
+        s = self.state()
+        return self.world_to_map(s.x, s.y, s.rotation)
+
+
+@dataclass(frozen=True)
+class ExecutionConfig:
+    """Variant switches of the phase (execution_node parameters)."""
+
+    navigation: str = 'planner'
+    expert_displacement_cells: int = 0
+    expert_random_horizon: bool = False
+    horizon_strategy: str = 'search'
+    seed: int = 0
+    max_steps: int = 1000
+    max_failures: int = 10
+    max_replans: int = 3
+
+    def __post_init__(self) -> None:
+        if self.navigation not in NAVIGATIONS:
+            raise ValueError(f"navigation '{self.navigation}' is not one of "
+                             f"{', '.join(NAVIGATIONS)}")
+        if self.horizon_strategy not in HORIZON_STRATEGIES:
+            raise ValueError(f"horizon_strategy '{self.horizon_strategy}' is not one of "
+                             f"{', '.join(HORIZON_STRATEGIES)}")
+        if self.expert_displacement_cells < 0:
+            raise ValueError('expert_displacement_cells must be >= 0')
+        if self.max_steps < 1 or self.max_failures < 1 or self.max_replans < 0:
+            raise ValueError('max_steps and max_failures must be >= 1, max_replans >= 0')
+
+
+@dataclass
+class ExecutionResult:
+    stop_reason: str
+    subgoals_total: int
+    subgoals_completed: int
+    log: list[str] = field(default_factory=list)
+    waypoints: list[WaypointInfo] = field(default_factory=list)
+
+    @property
+    def message(self) -> str:
+        return (f'{self.subgoals_completed} of {self.subgoals_total} subgoals completed; '
+                f'stopped: {self.stop_reason}')
+
+
+class _BudgetSpentError(Exception):
+    """The episode's step or failure budget is spent."""
+
+    def __init__(self, reason: str) -> None:
+        super().__init__(reason)
+        self.reason = reason
+
+
+@dataclass
+class _NavigationContext:
+    """What the last navigation subgoal left for the interactions after it."""
+
+    target: str = ''
+    container: str = ''
+    tries: list[int] = field(default_factory=list)
+
+
+class ExecutionPhase:
+    """Runs the subgoals of one task through a robot, a mask source and a policy."""
+
+    def __init__(self, robot: Robot, masks: MaskSource, policy: InteractionPolicy,
+                 config: ExecutionConfig | None = None) -> None:
+        self.robot = robot
+        self.masks = masks
+        self.policy = policy
+        self.config = config or ExecutionConfig()
+        self.rng = np.random.default_rng(self.config.seed)
+        self._notes: list[str] = []
+        self._nav = _NavigationContext()
+        self._waypoints: list[WaypointInfo] = []
+
+    # -- the phase ------------------------------------------------------------------------------
+    def run(self, subgoals: Sequence[Subgoal]) -> ExecutionResult:
+        """Every subgoal in order; see the module docstring."""
+        self.rng = np.random.default_rng(self.config.seed)
+        self._nav = _NavigationContext()
+        self._waypoints = []
+        result = ExecutionResult(DONE, len(subgoals), 0)
+        for sg in subgoals:
+            self._notes = []
+            start_steps = self.robot.state().step_count
+            try:
+                ok = self._navigate(sg) if sg.is_navigation else self._interact(sg)
+            except _BudgetSpentError as stop:
+                result.stop_reason = stop.reason
+                result.log.append(self._line(sg, False, start_steps,
+                                             f'stopped: {self._stop_words(stop.reason)}'))
+                break
+            result.subgoals_completed += int(ok)
+            result.log.append(self._line(sg, ok, start_steps))
+        result.waypoints = list(self._waypoints)
+        return result
+
+    def _line(self, sg: Subgoal, ok: bool, start_steps: int, end: str = '') -> str:
+        steps = self.robot.state().step_count - start_steps
+        status = end or ('done' if ok else 'failed')
+        notes = '; '.join(self._notes)
+        return (f'[{sg.index}] {sg.describe()} ({sg.source}): {status} after {steps} steps'
+                + (f': {notes}' if notes else ''))
+
+    def _stop_words(self, reason: str) -> str:
+        if reason == FAILURES:
+            return f'{self.config.max_failures} failures'
+        return f'{self.config.max_steps} steps (or the episode ended)'
+
+    def _note(self, text: str) -> None:
+        self._notes.append(text)
+
+    # -- stepping -------------------------------------------------------------------------------
+    def _check_budget(self) -> None:
+        s = self.robot.state()
+        if s.failure_count >= self.config.max_failures:
+            raise _BudgetSpentError(FAILURES)
+        if s.step_count >= self.config.max_steps or s.episode_done:
+            raise _BudgetSpentError(STEPS)
+
+    def _step(self, action: str, mask: np.ndarray | None = None) -> StepOutcome:
+        self._check_budget()
+        return self.robot.step(action, mask)
+
+    def _run_actions(self, actions: Sequence[str]) -> StepOutcome | None:
+        """Execute navigation actions; the first failed outcome, or None if all succeeded."""
+        for action in actions:
+            out = self._step(action)
+            if not out.success:
+                return out
+        return None
+
+    def _look_to(self, horizon: int) -> bool:
+        out = self._run_actions(horizon_actions(self.robot.state().horizon, horizon))
+        if out is not None:
+            self._note(f'could not reach horizon {horizon}: {out.message}')
+        return out is None
+
+    # -- navigation -----------------------------------------------------------------------------
+    def _navigate(self, sg: Subgoal) -> bool:
+        self._nav = _NavigationContext(sg.target, sg.container)
+        if self.config.navigation == 'expert':
+            arrived = self._navigate_expert(sg)
+        else:
+            arrived = self._navigate_planner(sg)
+        if not self._nav.tries:
+            h = self.robot.state().horizon
+            search = self.config.navigation == 'planner' and self.config.horizon_strategy == (
+                'search')
+            self._nav.tries = backtrack_horizons(h) if search else [h]
+        return arrived
+
+    def _navigate_expert(self, sg: Subgoal) -> bool:
+        cfg = self.config
+        route = self.robot.expert_navigation(sg.index, cfg.expert_displacement_cells,
+                                             cfg.expert_random_horizon, cfg.seed + sg.index)
+        if not route.success:
+            self._note(f'ORACLE expert navigation refused: {route.message}')
+            return False
+        failed = self._run_actions(route.actions)
+        goal = self.robot.world_to_map(route.goal_x, route.goal_y, route.goal_rotation)
+        self._waypoints.append(WaypointInfo(
+            goal.row, goal.col, goal.rot, route.goal_horizon, 'expert',
+            f'ORACLE expert navigation to ({route.goal_x:.2f}, {route.goal_y:.2f}, '
+            f'{route.goal_rotation}, h {route.goal_horizon}), displacement '
+            f'{cfg.expert_displacement_cells}, random horizon {cfg.expert_random_horizon}'))
+        if failed is not None:
+            self._note(f'ORACLE expert action {failed.message} failed')
+            return False
+        h = self.robot.state().horizon
+        self._nav.tries = [h]
+        self._note(f'ORACLE expert navigation: {len(route.actions)} actions, horizon {h}')
+        return True
+
+    def _navigate_planner(self, sg: Subgoal) -> bool:
+        if not sg.target:
+            self._note('no target object to navigate to')
+            return False
+        waypoint: WaypointInfo | None = None
+        for attempt in range(self.config.max_replans + 1):
+            plan = self.robot.plan(sg.target, sg.container, self.robot.map_pose())
+            if not plan.success:
+                self._note(f'plan failed: {plan.error_code}: {plan.message}')
+                return False
+            if waypoint is None:
+                waypoint = plan.waypoint
+                self._note(f'waypoint {self._where(plan.waypoint)}, {len(plan.actions)} actions')
+            failed = self._run_actions(plan.actions)
+            if failed is None:
+                break
+            self._note(f'move failed at {tuple(self.robot.map_pose())}: {failed.message}'
+                       + ('; re-planning' if attempt < self.config.max_replans else ''))
+        else:
+            self._note(f'gave up after {self.config.max_replans} re-plans')
+            self._record(waypoint, HORIZON_UNKNOWN)
+            return False
+        h = self._choose_horizon(sg)
+        self._record(waypoint, h)
+        return True
+
+    @staticmethod
+    def _where(wp: WaypointInfo | None) -> str:
+        if wp is None:
+            return '?'
+        return f'({wp.row}, {wp.col}, {wp.rotation}) from {wp.source}'
+
+    def _record(self, wp: WaypointInfo | None, horizon: int) -> None:
+        if wp is not None:
+            self._waypoints.append(WaypointInfo(wp.row, wp.col, wp.rotation, horizon, wp.source,
+                                                wp.reason))
+
+    def _choose_horizon(self, sg: Subgoal) -> int:
+        if self.config.horizon_strategy == 'random':
+            h = random_horizon(self.rng)
+            self._look_to(h)
+            self._nav.tries = [self.robot.state().horizon]
+            self._note(f'random horizon {h} (no search, no backtracking)')
+            return h
+        fallback = (sg.container,) if sg.container else ()
+        search = HorizonSearch(sg.target, self.robot.state().horizon, fallback_types=fallback)
+        types = (sg.target, *fallback)
+        search.observe(self.masks.detect(types))
+        while (action := search.next_action()) is not None:
+            out = self._step(action)
+            if not out.success:
+                self._note(f'horizon search {action} failed: {out.message}')
+                search.horizon = self.robot.state().horizon
+                break
+            search.observe(self.masks.detect(types))
+        h_star = search.best_horizon
+        if self.robot.state().horizon != h_star:
+            self._look_to(h_star)
+        scored = search.scored_type
+        scores = search.scores[scored] if scored else {}
+        self._note(f'horizon search: h* {h_star} by '
+                   f"{scored or 'default (nothing seen)'} {dict(sorted(scores.items()))}")
+        self._nav.tries = backtrack_horizons(h_star)
+        return h_star
+
+    # -- interaction ----------------------------------------------------------------------------
+    def _try_order(self) -> list[int]:
+        tries = self._nav.tries or [self.robot.state().horizon]
+        current = self.robot.state().horizon
+        if current in tries:
+            tries = [current, *(h for h in tries if h != current)]
+        return tries
+
+    def _interact(self, sg: Subgoal) -> bool:
+        s = self.robot.state()
+        ctx = InteractionContext(s.held_type, s.held_id, self._nav.target, self._nav.container)
+        try:
+            steps = self.policy.plan(sg, ctx)
+        except InteractionPlanError as err:
+            self._note(f'{self.policy.name} interaction policy: {err}')
+            return False
+        self._note(f'{self.policy.name} policy: ' + ', '.join(str(st) for st in steps))
+        done = 0
+        for h in self._try_order():
+            if self.robot.state().horizon != h and not self._look_to(h):
+                continue
+            done = self._run_steps(steps, done, ctx, h)
+            if done == len(steps):
+                self._note(f'all {len(steps)} actions succeeded at horizon {h}')
+                return True
+        self._note(f'failed at {steps[done]} after trying horizons {self._try_order()}')
+        return False
+
+    def _run_steps(self, steps: Sequence[InteractionStep], start: int, ctx: InteractionContext,
+                   horizon: int) -> int:
+        """Execute ``steps[start:]``; the index of the first that failed (len if none did)."""
+        for k in range(start, len(steps)):
+            st = steps[k]
+            det = self.masks.mask(st.object_type, ctx.held_id if st.reacquire else '')
+            if det is None:
+                self._note(f'h {horizon}: no {st.object_type} mask ({self.masks.last_message})')
+                return k
+            out = self._step(st.action, det.mask)
+            if not out.success:
+                self._note(f'h {horizon}: {st} failed: {out.message}')
+                return k
+        return len(steps)

@@ -1,0 +1,149 @@
+"""Where the execution phase gets its subgoals (no rclpy: the node passes service callables).
+
+- :class:`OracleSubgoalSource` (ORACLE): the ground-truth subgoals of the task, from the
+  simulator's ``/sim/gt/subgoals``.
+- :class:`ParserSubgoalSource`: one ``/amslam/parse_instruction`` call per step-by-step
+  instruction with the one after it (the paper's subgoal parser and target object parser). A
+  navigation instruction gives ``GotoLocation`` with the parsed target and container; any other
+  gives its subgoal type, whose object the interaction policy takes from the context (the
+  preceding navigation's target, or the held object).
+"""
+
+from __future__ import annotations
+
+from abc import ABC, abstractmethod
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+from typing import Any
+
+from amslam_sim.vocabulary import SUBGOAL_TYPES
+
+NAVIGATION = 'GotoLocation'
+NO_CONTAINER = ('', 'None', 'none')
+
+
+class SubgoalSourceError(RuntimeError):
+    """No subgoals could be obtained; the message says why."""
+
+
+@dataclass(frozen=True)
+class Subgoal:
+    """One high-level subgoal (amslam_msgs/Subgoal as plain data).
+
+    Attributes:
+        index: position in the task (ALFRED's high-level subgoal index).
+        type: one of SUBGOAL_TYPES.
+        target: object type the subgoal goes to / acts on ('' when the source does not say).
+        container: receptacle type the target stands in ('' for none).
+        receptacle: PutObject: where the held object goes ('' when the source does not say).
+        instruction: the step-by-step instruction.
+        source: ``oracle`` or ``parser``.
+    """
+
+    index: int
+    type: str
+    target: str = ''
+    container: str = ''
+    receptacle: str = ''
+    instruction: str = ''
+    source: str = 'oracle'
+
+    @property
+    def is_navigation(self) -> bool:
+        return self.type == NAVIGATION
+
+    def describe(self) -> str:
+        """``GotoLocation Apple (in CounterTop)``-style summary."""
+        parts = [self.type, self.target or '?']
+        if self.container:
+            parts.append(f'(in {self.container})')
+        if self.receptacle:
+            parts.append(f'-> {self.receptacle}')
+        return ' '.join(parts)
+
+
+def _container(name: str) -> str:
+    return '' if name.strip() in NO_CONTAINER else name.strip()
+
+
+def subgoal_from_msg(msg: Any) -> Subgoal:
+    """A Subgoal from an amslam_msgs/Subgoal (duck-typed)."""
+    return Subgoal(int(msg.index), str(msg.type), str(msg.target).strip(),
+                   _container(str(msg.container)), str(msg.receptacle).strip(),
+                   str(msg.instruction), str(msg.source) or 'oracle')
+
+
+class SubgoalSource(ABC):
+    """Gives the subgoals of the current task."""
+
+    name: str = ''
+
+    @abstractmethod
+    def subgoals(self, instructions: Sequence[str]) -> list[Subgoal]:
+        """The task's subgoals in order; SubgoalSourceError when there are none to be had."""
+
+
+class OracleSubgoalSource(SubgoalSource):
+    """ORACLE: the simulator's ground-truth subgoals.
+
+    Args:
+        fetch: calls ``/sim/gt/subgoals`` and returns its response (``success``, ``message``,
+            ``subgoals``); raises SubgoalSourceError when the service cannot be reached.
+    """
+
+    name = 'oracle'
+
+    def __init__(self, fetch: Callable[[], Any]) -> None:
+        self.fetch = fetch
+
+    def subgoals(self, instructions: Sequence[str]) -> list[Subgoal]:
+        reply = self.fetch()
+        if not reply.success:
+            raise SubgoalSourceError(f'/sim/gt/subgoals refused: {reply.message}')
+        out = [subgoal_from_msg(m) for m in reply.subgoals]
+        if not out:
+            raise SubgoalSourceError('/sim/gt/subgoals returned no subgoals')
+        for sg in out:
+            if sg.type not in SUBGOAL_TYPES:
+                raise SubgoalSourceError(f'ground-truth subgoal {sg.index} has unknown type '
+                                         f'{sg.type!r}')
+        return out
+
+
+class ParserSubgoalSource(SubgoalSource):
+    """The learned subgoal and target object parsers, one call per instruction.
+
+    Args:
+        parse: ``parse(instruction, next_instruction)`` calls ``/amslam/parse_instruction`` and
+            returns its response; raises SubgoalSourceError when the service cannot be reached.
+    """
+
+    name = 'parser'
+
+    def __init__(self, parse: Callable[[str, str], Any]) -> None:
+        self.parse = parse
+
+    def subgoals(self, instructions: Sequence[str]) -> list[Subgoal]:
+        texts = [str(t) for t in instructions]
+        if not texts or not any(t.strip() for t in texts):
+            raise SubgoalSourceError('the task has no step-by-step instructions to parse')
+        out = []
+        for i, text in enumerate(texts):
+            following = texts[i + 1] if i + 1 < len(texts) else ''
+            reply = self.parse(text, following)
+            if not reply.success:
+                raise SubgoalSourceError(f'instruction {i} ({text!r}) could not be parsed: '
+                                         f'{reply.message}')
+            out.append(self._subgoal(i, text, reply))
+        return out
+
+    @staticmethod
+    def _subgoal(index: int, text: str, reply: Any) -> Subgoal:
+        if reply.is_navigation:
+            return Subgoal(index, NAVIGATION, str(reply.target).strip(),
+                           _container(str(reply.container)), '', text, 'parser')
+        kind = str(reply.subgoal_type)
+        if kind not in SUBGOAL_TYPES:
+            raise SubgoalSourceError(f'instruction {index}: the parser gave unknown subgoal type '
+                                     f'{kind!r}')
+        return Subgoal(index, kind, '', '', '', text, 'parser')

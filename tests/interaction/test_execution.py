@@ -1,0 +1,267 @@
+"""The execution-phase state machine against a fake robot (no ROS)."""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass, field, replace
+
+import numpy as np
+import pytest
+
+from amslam_interaction.execution import (
+    ExecutionConfig,
+    ExecutionPhase,
+    ExpertOutcome,
+    PlanOutcome,
+    Robot,
+    RobotState,
+    StepOutcome,
+    WaypointInfo,
+)
+from amslam_interaction.interaction_policy import MaskSource, OracleInteractionPolicy
+from amslam_interaction.subgoal_source import Subgoal
+from amslam_mapping.map_frame import MapPose, WorldPose, world_to_map
+from amslam_mapping.observations import Detection
+from amslam_planning.horizon_search import random_horizon
+
+NAV = ('MoveAhead', 'RotateLeft', 'RotateRight')
+START = WorldPose(0.0, 0.0, 0)
+
+
+@dataclass
+class FakeRobot(Robot):
+    """A grid agent: moves/rotations/looks as the simulator does, interactions scripted.
+
+    ``interact(action, object_type, horizon, robot) -> bool`` decides interactions; ``blocked``
+    cells make MoveAhead fail; ``plans`` are handed out in order (the last one repeats).
+    """
+
+    interact: Callable[[str, str, int, FakeRobot], bool] = lambda *a: True
+    plans: list[PlanOutcome] = field(default_factory=list)
+    expert: ExpertOutcome | None = None
+    blocked: set[tuple[int, int]] = field(default_factory=set)
+    s: RobotState = field(default_factory=lambda: RobotState(0.0, 0.0, 0, 30))
+    actions: list[str] = field(default_factory=list)
+    plan_calls: list[tuple[str, str, MapPose]] = field(default_factory=list)
+    expert_calls: list[tuple[int, int, bool, int]] = field(default_factory=list)
+    masks_of: dict[str, str] = field(default_factory=dict)  # action index -> mask type
+
+    def state(self) -> RobotState:
+        return self.s
+
+    def world_to_map(self, x: float, y: float, rotation: int) -> MapPose:
+        return world_to_map(WorldPose(x, y, rotation), START)
+
+    def step(self, action: str, mask: np.ndarray | None = None) -> StepOutcome:
+        self.actions.append(action)
+        ok, s = True, self.s
+        if action == 'MoveAhead':
+            dx, dy = {0: (0, 1), 90: (1, 0), 180: (0, -1), 270: (-1, 0)}[s.rotation]
+            cell = (round(s.x / 0.25) + dx, round(s.y / 0.25) + dy)
+            ok = cell not in self.blocked
+            if ok:
+                s = replace(s, x=cell[0] * 0.25, y=cell[1] * 0.25)
+        elif action in ('RotateLeft', 'RotateRight'):
+            s = replace(s, rotation=(s.rotation + (90 if action == 'RotateRight' else -90)) % 360)
+        elif action in ('LookUp', 'LookDown'):
+            h = s.horizon + (15 if action == 'LookDown' else -15)
+            ok = -30 <= h <= 60
+            if ok:
+                s = replace(s, horizon=h)
+        else:
+            assert mask is not None and mask.dtype == bool and mask.any()
+            ok = self.interact(action, self.masks_of.get('last', ''), s.horizon, self)
+        s = replace(s, step_count=s.step_count + 1,
+                    failure_count=s.failure_count + (0 if ok else 1))
+        s = replace(s, episode_done=s.step_count >= 1000 or s.failure_count >= 10)
+        self.s = s
+        return StepOutcome(ok, 'ok' if ok else f'{action} failed', s)
+
+    def plan(self, target: str, container: str, start: MapPose) -> PlanOutcome:
+        self.plan_calls.append((target, container, start))
+        return self.plans[min(len(self.plan_calls), len(self.plans)) - 1]
+
+    def expert_navigation(self, subgoal_index: int, displacement_cells: int,
+                          random_horizon: bool, seed: int) -> ExpertOutcome:
+        self.expert_calls.append((subgoal_index, displacement_cells, random_horizon, seed))
+        assert self.expert is not None
+        return self.expert
+
+
+class FakeMasks(MaskSource):
+    """Visible area per (type, horizon); records the queries."""
+
+    def __init__(self, robot: FakeRobot, areas: dict[str, dict[int, int]]) -> None:
+        super().__init__()
+        self.robot, self.areas = robot, areas
+        self.queries: list[tuple[str, str, int]] = []
+
+    def mask(self, object_type: str, prefer_object_id: str = '') -> Detection | None:
+        h = self.robot.state().horizon
+        self.queries.append((object_type, prefer_object_id, h))
+        area = self.areas.get(object_type, {}).get(h, 0)
+        self.robot.masks_of['last'] = object_type
+        if area == 0:
+            self.last_message = f'no {object_type} visible'
+            return None
+        m = np.zeros((20, 20), dtype=bool)
+        m.flat[:area] = True
+        return Detection(object_type, m, 1.0, f'{object_type}|1')
+
+
+WP = WaypointInfo(17, 18, 90, -1000, 'instance_mask', 'best sighting')
+GOTO_APPLE = Subgoal(0, 'GotoLocation', 'Apple', 'CounterTop')
+PICK_APPLE = Subgoal(1, 'PickupObject', 'Apple')
+
+
+def phase(robot: FakeRobot, areas: dict[str, dict[int, int]], **config) -> ExecutionPhase:
+    return ExecutionPhase(robot, FakeMasks(robot, areas), OracleInteractionPolicy(),
+                          ExecutionConfig(**config))
+
+
+def after_first(actions: list[str], name: str) -> list[str]:
+    return actions[actions.index(name):]
+
+
+def test_navigation_plan_search_then_interaction() -> None:
+    robot = FakeRobot(plans=[PlanOutcome(True, 'ok', '', WP, ('MoveAhead', 'RotateRight'))])
+    result = phase(robot, {'Apple': {45: 50, 30: 20, 60: 10}}).run([GOTO_APPLE, PICK_APPLE])
+    # plan, the sweep from 30 (60 first: nearer end), back to h* = 45, then the pickup there
+    assert robot.actions == (['MoveAhead', 'RotateRight', 'LookDown', 'LookDown']
+                             + ['LookUp'] * 5 + ['LookDown'] * 4 + ['PickupObject'])
+    assert robot.plan_calls == [('Apple', 'CounterTop', MapPose(18, 18, 0))]
+    assert result.stop_reason == 'done' and result.subgoals_completed == 2
+    assert result.waypoints == [replace(WP, horizon=45)]
+    assert 'h* 45 by Apple' in result.log[0] and result.log[1].startswith('[1] PickupObject')
+    assert 'done after 1 steps' in result.log[1]
+
+
+def test_failed_interaction_backtracks_to_h_plus_15_then_h_minus_15() -> None:
+    robot = FakeRobot(plans=[PlanOutcome(True, 'ok', '', WP, ())],
+                      interact=lambda a, t, h, r: h == 30)
+    result = phase(robot, {'Apple': {45: 50, 60: 40, 30: 30}}).run([GOTO_APPLE, PICK_APPLE])
+    assert after_first(robot.actions, 'PickupObject') == [
+        'PickupObject',                       # at h* = 45: fails
+        'LookDown', 'PickupObject',           # at 60: fails
+        'LookUp', 'LookUp', 'PickupObject']   # at 30: succeeds
+    assert result.subgoals_completed == 2 and robot.s.failure_count == 2
+
+
+def test_interaction_fails_after_three_horizons_and_the_phase_goes_on() -> None:
+    robot = FakeRobot(plans=[PlanOutcome(True, 'ok', '', WP, ())],
+                      interact=lambda a, t, h, r: a == 'ToggleObjectOn')
+    toggle = Subgoal(2, 'ToggleObject', 'DeskLamp')
+    result = phase(robot, {'Apple': {45: 50, 60: 40, 30: 30}, 'DeskLamp': {30: 9}}).run(
+        [GOTO_APPLE, PICK_APPLE, toggle])
+    assert robot.actions.count('PickupObject') == 3
+    assert result.subgoals_completed == 2       # navigation and the toggle
+    assert 'failed at PickupObject Apple' in result.log[1]
+    assert result.log[2].endswith('succeeded at horizon 30')
+
+
+def test_no_mask_counts_as_a_failed_try_without_a_step() -> None:
+    robot = FakeRobot(plans=[PlanOutcome(True, 'ok', '', WP, ())])
+    goto_counter = Subgoal(0, 'GotoLocation', 'CounterTop')
+    # h* = 45 by the counter; the apple shows only at 60 = h* + 15, the second try
+    result = phase(robot, {'CounterTop': {45: 50, 30: 10}, 'Apple': {60: 5}}).run(
+        [goto_counter, PICK_APPLE])
+    assert after_first(robot.actions, 'LookDown')[-2:] == ['LookDown', 'PickupObject']
+    assert robot.actions.count('PickupObject') == 1 and robot.s.failure_count == 0
+    assert 'h 45: no Apple mask (no Apple visible)' in result.log[1]
+    assert result.subgoals_completed == 2
+
+
+def test_heat_decomposition_executes_with_the_held_instance_preferred() -> None:
+    robot = FakeRobot(plans=[PlanOutcome(True, 'ok', '', WP, ())],
+                      s=RobotState(0.0, 0.0, 0, 30, held_type='Potato', held_id='Potato|7'))
+    masks_areas = {'Microwave': {h: 100 for h in range(-30, 61, 15)},
+                   'Potato': {h: 5 for h in range(-30, 61, 15)}}
+    p = phase(robot, masks_areas)
+    result = p.run([Subgoal(0, 'GotoLocation', 'Microwave'), Subgoal(1, 'HeatObject', 'Potato')])
+    assert result.subgoals_completed == 2
+    assert after_first(robot.actions, 'OpenObject') == [
+        'OpenObject', 'PutObject', 'CloseObject', 'ToggleObjectOn', 'ToggleObjectOff',
+        'OpenObject', 'PickupObject', 'CloseObject']
+    pickups = [q for q in p.masks.queries if q[0] == 'Potato']
+    assert pickups and pickups[-1][1] == 'Potato|7'
+
+
+def test_stop_at_failure_limit() -> None:
+    robot = FakeRobot(plans=[PlanOutcome(True, 'ok', '', WP, ())],
+                      interact=lambda *a: False)
+    subgoals = [GOTO_APPLE] + [replace(PICK_APPLE, index=i) for i in range(1, 6)]
+    result = phase(robot, {'Apple': {30: 9, 45: 9, 15: 9}}, max_failures=4).run(subgoals)
+    assert result.stop_reason == 'failures'
+    assert robot.s.failure_count == 4          # no step once the limit was reached
+    assert 'stopped: 4 failures' in result.log[-1]
+    assert len(result.log) < len(subgoals)
+
+
+def test_stop_at_step_limit() -> None:
+    robot = FakeRobot(plans=[PlanOutcome(True, 'ok', '', WP, ('RotateRight',) * 10)])
+    result = phase(robot, {}, max_steps=5).run([GOTO_APPLE, PICK_APPLE])
+    assert result.stop_reason == 'steps' and robot.s.step_count == 5
+    assert result.subgoals_completed == 0 and len(result.log) == 1
+
+
+def test_failed_move_replans_from_where_the_agent_is() -> None:
+    first = PlanOutcome(True, 'ok', '', WP, ('MoveAhead', 'MoveAhead'))
+    second = PlanOutcome(True, 'ok', '', WP, ('RotateRight', 'MoveAhead'))
+    robot = FakeRobot(plans=[first, second], blocked={(0, 2)})
+    result = phase(robot, {'Apple': {30: 9}}).run([GOTO_APPLE])
+    assert robot.actions[:4] == ['MoveAhead', 'MoveAhead', 'RotateRight', 'MoveAhead']
+    assert robot.plan_calls[1][2] == MapPose(17, 18, 0)   # re-planned after one cell ahead
+    assert result.subgoals_completed == 1 and 're-planning' in result.log[0]
+    assert len(result.waypoints) == 1
+
+
+def test_plan_failure_is_logged_and_interactions_still_tried() -> None:
+    robot = FakeRobot(plans=[PlanOutcome(False, 'Apple was never seen', 'NOT_OBSERVED')])
+    result = phase(robot, {'Apple': {30: 9}}).run([GOTO_APPLE, PICK_APPLE])
+    assert 'plan failed: NOT_OBSERVED: Apple was never seen' in result.log[0]
+    assert robot.actions == ['PickupObject'] and result.subgoals_completed == 1
+    assert result.waypoints == []
+
+
+def test_expert_navigation_keeps_its_horizon_and_does_not_backtrack() -> None:
+    expert = ExpertOutcome(True, 'ok', ('RotateLeft', 'MoveAhead', 'LookDown'),
+                           goal_x=-0.25, goal_y=0.0, goal_rotation=270, goal_horizon=45)
+    robot = FakeRobot(expert=expert, interact=lambda *a: False)
+    result = phase(robot, {'Apple': {45: 9}}, navigation='expert', expert_displacement_cells=1,
+                   expert_random_horizon=True, seed=7).run([replace(GOTO_APPLE, index=3),
+                                                            PICK_APPLE])
+    assert robot.expert_calls == [(3, 1, True, 10)]
+    assert robot.actions == ['RotateLeft', 'MoveAhead', 'LookDown', 'PickupObject']
+    assert robot.plan_calls == []
+    wp = result.waypoints[0]
+    assert (wp.row, wp.col, wp.rotation, wp.horizon, wp.source) == (18, 17, 270, 45, 'expert')
+    assert 'ORACLE expert navigation' in result.log[0]
+    assert result.subgoals_completed == 1
+
+
+@pytest.mark.parametrize('seed', [0, 1, 5])
+def test_random_horizon_no_search_no_backtracking(seed: int) -> None:
+    expected = random_horizon(np.random.default_rng(seed))
+    runs = []
+    for _ in range(2):
+        robot = FakeRobot(plans=[PlanOutcome(True, 'ok', '', WP, ('MoveAhead',))],
+                          interact=lambda *a: False)
+        everywhere = {h: 9 for h in range(-30, 61, 15)}
+        result = phase(robot, {'Apple': everywhere}, horizon_strategy='random',
+                       seed=seed).run([GOTO_APPLE, PICK_APPLE])
+        looks = robot.actions[1:-1]
+        n = (expected - 30) // 15
+        assert looks == (['LookDown'] * n if n >= 0 else ['LookUp'] * -n)
+        assert robot.actions[-1] == 'PickupObject' and robot.actions.count('PickupObject') == 1
+        assert result.waypoints[0].horizon == expected
+        runs.append(robot.actions)
+    assert runs[0] == runs[1]
+
+
+def test_config_rejects_unknown_switches() -> None:
+    with pytest.raises(ValueError, match='navigation'):
+        ExecutionConfig(navigation='teleport')
+    with pytest.raises(ValueError, match='horizon_strategy'):
+        ExecutionConfig(horizon_strategy='sweep')
+    with pytest.raises(ValueError):
+        ExecutionConfig(expert_displacement_cells=-1)
