@@ -1,0 +1,138 @@
+"""The test side of node tests: one rclpy node spun in a background thread, and node processes.
+
+The session's loopback profile and ROS_DOMAIN_ID come from tests/conftest.py (inherited by the
+node processes). Node processes run in their own session and are always stopped.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import threading
+import time
+from collections.abc import Callable, Iterator, Sequence
+from pathlib import Path
+from typing import Any
+
+from tests.support.processes import ROS2, start, stop
+
+STEP_QOS_DEPTH = 50
+
+
+def qos(latched: bool = False, depth: int = 1) -> Any:
+    """Step QoS, or latched QoS (``depth`` > 1 for recorders that must see every message)."""
+    from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
+
+    if latched:
+        return QoSProfile(depth=depth, reliability=ReliabilityPolicy.RELIABLE,
+                          durability=DurabilityPolicy.TRANSIENT_LOCAL)
+    return QoSProfile(depth=STEP_QOS_DEPTH, reliability=ReliabilityPolicy.RELIABLE)
+
+
+class Peer:
+    """An in-test node: publishers, recorders, services and calls, spun by its own thread."""
+
+    def __init__(self, name: str) -> None:
+        import rclpy
+        from rclpy.callback_groups import ReentrantCallbackGroup
+        from rclpy.context import Context
+        from rclpy.executors import MultiThreadedExecutor
+
+        self.context = Context()
+        rclpy.init(args=[], context=self.context)
+        self.node = rclpy.create_node(name, context=self.context)
+        self.group = ReentrantCallbackGroup()
+        self.executor = MultiThreadedExecutor(num_threads=3, context=self.context)
+        self.executor.add_node(self.node)
+        self.lock = threading.Lock()
+        self._thread = threading.Thread(target=self.executor.spin, daemon=True)
+        self._thread.start()
+
+    def publisher(self, msg_type: Any, topic: str, latched: bool = False) -> Any:
+        return self.node.create_publisher(msg_type, topic, qos(latched))
+
+    def recorder(self, msg_type: Any, topic: str, latched: bool = False) -> list[Any]:
+        """A list that every message of ``topic`` is appended to."""
+        out: list[Any] = []
+
+        def keep(msg: Any) -> None:
+            with self.lock:
+                out.append(msg)
+
+        self.node.create_subscription(msg_type, topic, keep, qos(latched, STEP_QOS_DEPTH),
+                                      callback_group=self.group)
+        return out
+
+    def subscribe(self, msg_type: Any, topic: str, callback: Callable[[Any], None],
+                  latched: bool = False) -> None:
+        self.node.create_subscription(msg_type, topic, callback, qos(latched),
+                                      callback_group=self.group)
+
+    def service(self, srv_type: Any, name: str, handler: Callable[[Any, Any], Any]) -> None:
+        self.node.create_service(srv_type, name, handler, callback_group=self.group)
+
+    def call(self, srv_type: Any, name: str, request: Any, timeout_s: float = 30.0) -> Any:
+        client = self.node.create_client(srv_type, name, callback_group=self.group)
+        try:
+            assert client.wait_for_service(timeout_sec=timeout_s), f'{name} did not appear'
+            future = client.call_async(request)
+            deadline = time.monotonic() + timeout_s
+            while not future.done():
+                assert time.monotonic() < deadline, f'{name} did not answer in {timeout_s} s'
+                time.sleep(0.002)
+            return future.result()
+        finally:
+            self.node.destroy_client(client)
+
+    def close(self) -> None:
+        import rclpy
+
+        self.executor.shutdown(timeout_sec=2.0)
+        self.node.destroy_node()
+        rclpy.try_shutdown(context=self.context)
+        self._thread.join(timeout=5.0)
+
+
+def wait_for(predicate: Callable[[], Any], timeout_s: float = 10.0, what: str = '') -> Any:
+    deadline = time.monotonic() + timeout_s
+    while time.monotonic() < deadline:
+        value = predicate()
+        if value:
+            return value
+        time.sleep(0.01)
+    raise AssertionError(f'timed out after {timeout_s} s waiting for {what or predicate}')
+
+
+def node_argv(package: str, executable: str, params: dict[str, Any] | None = None,
+              name: str | None = None) -> list[str]:
+    argv = [ROS2, 'run', package, executable, '--ros-args']
+    if name:
+        argv += ['-r', f'__node:={name}']
+    for key, value in (params or {}).items():
+        text = ('true' if value else 'false') if isinstance(value, bool) else str(value)
+        argv += ['-p', f'{key}:={text}']
+    return argv
+
+
+@contextlib.contextmanager
+def node_process(log_dir: Path, package: str, executable: str,
+                 params: dict[str, Any] | None = None, name: str | None = None) -> Iterator[Any]:
+    """A node as a real process (ros2 run), stopped (and its group killed) on exit."""
+    log = log_dir / f'{name or executable}.log'
+    process = start(node_argv(package, executable, params, name), log)
+    try:
+        yield process
+    finally:
+        stop(process)
+
+
+def alive_or_log(process: Any, log_dir: Path, name: str) -> str:
+    """'' if the process runs, else its log (for assertion messages)."""
+    if process.poll() is None:
+        return ''
+    path = log_dir / f'{name}.log'
+    return path.read_text() if path.exists() else f'{name} exited {process.returncode}'
+
+
+def services_up(peer: Peer, names: Sequence[str]) -> bool:
+    known = {n for n, _ in peer.node.get_service_names_and_types()}
+    return all(n in known for n in names)
