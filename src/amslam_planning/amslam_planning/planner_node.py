@@ -1,0 +1,226 @@
+"""planner_node: ``/amslam/plan_to_object`` over the latest semantic map and sightings.
+
+Subscribes to ``/amslam/semantic_map`` and ``/amslam/small_objects`` (latched) and to
+``/amslam/agent_state``, whose poses give the cells the agent has stood on this episode (the
+planner adds them to the post-processed navigable area, see amslam_planning.online_planner) and
+the stamp of the latest step: a request waits (up to ``map_wait_s``) until the map of that step
+has arrived, so a caller that waited for the map of its latest step is never answered from an
+older one.
+
+Service ``/amslam/plan_to_object`` (PlanToObject): the waypoint of ``target`` (container
+fallback) and the Dijkstra actions from the start pose, or ``success=false`` with ``error_code``
+UNKNOWN_CLASS (not an object class), NOT_OBSERVED (no evidence, or no map yet), NO_PATH
+(evidence but no reachable place to stand) or START_BLOCKED (the start pose is off the map, not
+a valid rotation, or boxed in) and a message.
+
+Parameters: ``use_object_map_waypoints``, ``use_instance_mask_waypoints``, ``use_backup_steps``
+(the Table 4 ablation switches, all true), ``map_wait_s`` (1.0).
+"""
+
+from __future__ import annotations
+
+import threading
+import time
+from typing import Any
+
+import rclpy
+from rclpy.callback_groups import MutuallyExclusiveCallbackGroup
+from rclpy.executors import ExternalShutdownException, MultiThreadedExecutor
+from rclpy.node import Node
+from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
+
+from amslam_bringup.dds import use_loopback
+from amslam_mapping.episode_start import EpisodeStart
+from amslam_mapping.map_frame import GRID_SIZE, MapPose, WorldPose, normalize_rotation
+from amslam_mapping.map_messages import MapMessageError, semantic_map_from_msg, store_from_msg
+from amslam_mapping.neural_slam import SemanticMap
+from amslam_mapping.small_objects import SmallObjectStore
+from amslam_mapping.stamp_grouping import stamp_key
+from amslam_msgs.msg import AgentState, SmallObjectObservations
+from amslam_msgs.msg import SemanticMap as SemanticMapMsg
+from amslam_msgs.msg import Waypoint as WaypointMsg
+from amslam_msgs.srv import PlanToObject
+from amslam_planning.errors import NoPathError, NotObservedError, UnknownClassError
+from amslam_planning.online_planner import OnlinePlanner, free_cells, start_boxed_in
+from amslam_planning.waypoints import Waypoint, WaypointConfig, WaypointGenerator
+
+STEP_QOS = QoSProfile(depth=50, reliability=ReliabilityPolicy.RELIABLE)
+LATCHED_QOS = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
+                         durability=DurabilityPolicy.TRANSIENT_LOCAL)
+SERVICE = '/amslam/plan_to_object'
+NO_CONTAINER = ('', 'None', 'none')
+
+
+class PlanRequestError(ValueError):
+    """A request the planner refuses, with its error code."""
+
+    def __init__(self, code: str, message: str) -> None:
+        super().__init__(message)
+        self.code = code
+
+
+class PlannerNode(Node):
+    """Waypoints + Dijkstra for navigation subgoals, as a service."""
+
+    def __init__(self, **node_kwargs: Any) -> None:
+        super().__init__('planner_node', **node_kwargs)
+        self.config = WaypointConfig(
+            use_object_map=bool(self.declare_parameter('use_object_map_waypoints', True).value),
+            use_instance_masks=bool(
+                self.declare_parameter('use_instance_mask_waypoints', True).value),
+            use_backup=bool(self.declare_parameter('use_backup_steps', True).value))
+        self.map_wait_s = float(self.declare_parameter('map_wait_s', 1.0).value)
+        self._lock = threading.Condition()
+        self._map: SemanticMap | None = None
+        self._map_key = -1
+        self._store = SmallObjectStore()
+        self._episode = EpisodeStart()
+        self._visited: set[tuple[int, int]] = set()
+        self._state_key = -1
+        topics = MutuallyExclusiveCallbackGroup()
+        self.create_subscription(SemanticMapMsg, '/amslam/semantic_map', self._on_map,
+                                 LATCHED_QOS, callback_group=topics)
+        self.create_subscription(SmallObjectObservations, '/amslam/small_objects',
+                                 self._on_objects, LATCHED_QOS, callback_group=topics)
+        self.create_subscription(AgentState, '/amslam/agent_state', self._on_state, STEP_QOS,
+                                 callback_group=topics)
+        self.create_service(PlanToObject, SERVICE, self._on_plan,
+                            callback_group=MutuallyExclusiveCallbackGroup())
+        c = self.config
+        self.get_logger().info(
+            f'planner_node ready: object-map waypoints {c.use_object_map}, instance-mask '
+            f'waypoints {c.use_instance_masks}, back-up steps {c.use_backup}')
+
+    # -- topics ---------------------------------------------------------------------------------
+    def _on_map(self, msg: SemanticMapMsg) -> None:
+        try:
+            semantic_map = semantic_map_from_msg(msg)
+        except MapMessageError as err:
+            self.get_logger().error(f'semantic map ignored: {err}')
+            return
+        with self._lock:
+            self._map, self._map_key = semantic_map, stamp_key(msg.header.stamp.sec,
+                                                               msg.header.stamp.nanosec)
+            self._lock.notify_all()
+
+    def _on_objects(self, msg: SmallObjectObservations) -> None:
+        try:
+            store = store_from_msg(msg)
+        except MapMessageError as err:
+            self.get_logger().error(f'small-object sightings ignored: {err}')
+            return
+        with self._lock:
+            self._store = store
+
+    def _on_state(self, msg: AgentState) -> None:
+        world = WorldPose(float(msg.x), float(msg.y), int(msg.rotation))
+        with self._lock:
+            if self._episode.update(int(msg.step_count), world):
+                self._visited.clear()
+            if self._episode.start is not None:
+                pose = self._episode.to_map(world)
+                self._visited.add((pose.row, pose.col))
+            self._state_key = max(self._state_key,
+                                  stamp_key(msg.header.stamp.sec, msg.header.stamp.nanosec))
+
+    # -- service --------------------------------------------------------------------------------
+    def _on_plan(self, request: PlanToObject.Request,
+                 response: PlanToObject.Response) -> PlanToObject.Response:
+        try:
+            self._plan(request, response)
+        except PlanRequestError as err:
+            response.success, response.error_code, response.message = False, err.code, str(err)
+        except Exception as err:  # keep serving whatever one request does
+            self.get_logger().error(f'planning failed: {err!r}')
+            response.success, response.error_code = False, 'NO_PATH'
+            response.message = f'internal error: {err!r}'
+        if not response.success:
+            self.get_logger().info(f'plan to {request.target!r}: {response.error_code}: '
+                                   f'{response.message}')
+        return response
+
+    def _plan(self, request: PlanToObject.Request, response: PlanToObject.Response) -> None:
+        target = request.target.strip()
+        container = None if request.container.strip() in NO_CONTAINER else (
+            request.container.strip())
+        start = self._start_pose(request)
+        semantic_map, store, visited = self._snapshot()
+        planner = OnlinePlanner(WaypointGenerator(semantic_map, store, self.config))
+        try:
+            plan = planner.plan(target, container, start, visited=visited)
+        except UnknownClassError as err:
+            raise PlanRequestError('UNKNOWN_CLASS', str(err)) from err
+        except NotObservedError as err:
+            raise PlanRequestError('NOT_OBSERVED', str(err)) from err
+        except NoPathError as err:
+            if start_boxed_in(free_cells(semantic_map.navigable(), visited), start):
+                raise PlanRequestError('START_BLOCKED', f'the start pose {tuple(start)} is '
+                                       f'boxed in on the map ({err})') from err
+            raise PlanRequestError('NO_PATH', str(err)) from err
+        response.success, response.error_code = True, ''
+        response.waypoint = waypoint_msg(plan.waypoint)
+        response.actions = list(plan.actions)
+        response.message = (f'{len(plan.actions)} actions to {tuple(plan.waypoint.pose)}: '
+                            f'{plan.waypoint.reason}')
+
+    @staticmethod
+    def _start_pose(request: PlanToObject.Request) -> MapPose:
+        row, col = int(request.start_row), int(request.start_col)
+        try:
+            rot = normalize_rotation(request.start_rotation)
+        except ValueError as err:
+            raise PlanRequestError('START_BLOCKED', f'start rotation: {err}') from err
+        if not (0 <= row < GRID_SIZE and 0 <= col < GRID_SIZE):
+            raise PlanRequestError('START_BLOCKED', f'start cell ({row}, {col}) is off the '
+                                   f'{GRID_SIZE} x {GRID_SIZE} map')
+        return MapPose(row, col, rot)
+
+    def _snapshot(self) -> tuple[SemanticMap, SmallObjectStore, set[tuple[int, int]]]:
+        """The map of the latest step (waiting up to map_wait_s), the sightings, the visited."""
+        deadline = time.monotonic() + self.map_wait_s
+        with self._lock:
+            while self._map is None or self._map_key < self._state_key:
+                remaining = deadline - time.monotonic()
+                if remaining <= 0:
+                    break
+                self._lock.wait(remaining)
+            if self._map is None:
+                raise PlanRequestError('NOT_OBSERVED', 'no semantic map received yet '
+                                       '(/amslam/semantic_map)')
+            if self._map_key < self._state_key:
+                self.get_logger().warning('planning on a map older than the latest agent state '
+                                          f'(waited {self.map_wait_s:.1f} s)')
+            return self._map, self._store, set(self._visited)
+
+
+def waypoint_msg(wp: Waypoint) -> WaypointMsg:
+    """The PlanToObject waypoint of a core Waypoint (source ``container`` when it stands in).
+
+    The horizon stays HORIZON_UNKNOWN: the horizon search decides it on arrival (a sighting's
+    horizon is mentioned in the reason).
+    """
+    source = 'container' if wp.via_container else wp.source
+    return WaypointMsg(row=int(wp.row), col=int(wp.col), rotation=int(wp.rot),
+                       horizon=WaypointMsg.HORIZON_UNKNOWN, source=source, reason=wp.reason)
+
+
+def main(args: list[str] | None = None) -> None:
+    use_loopback()
+    rclpy.init(args=args)
+    node = None
+    executor = MultiThreadedExecutor(num_threads=2)
+    try:
+        node = PlannerNode()
+        executor.add_node(node)
+        executor.spin()
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    finally:
+        executor.shutdown()
+        if node is not None:
+            node.destroy_node()
+        rclpy.try_shutdown()
+
+
+if __name__ == '__main__':
+    main()
