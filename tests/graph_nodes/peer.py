@@ -103,10 +103,12 @@ def wait_for(predicate: Callable[[], Any], timeout_s: float = 10.0, what: str = 
 
 
 def node_argv(package: str, executable: str, params: dict[str, Any] | None = None,
-              name: str | None = None) -> list[str]:
+              name: str | None = None, remap: dict[str, str] | None = None) -> list[str]:
     argv = [ROS2, 'run', package, executable, '--ros-args']
     if name:
         argv += ['-r', f'__node:={name}']
+    for old, new in (remap or {}).items():
+        argv += ['-r', f'{old}:={new}']
     for key, value in (params or {}).items():
         text = ('true' if value else 'false') if isinstance(value, bool) else str(value)
         argv += ['-p', f'{key}:={text}']
@@ -115,10 +117,14 @@ def node_argv(package: str, executable: str, params: dict[str, Any] | None = Non
 
 @contextlib.contextmanager
 def node_process(log_dir: Path, package: str, executable: str,
-                 params: dict[str, Any] | None = None, name: str | None = None) -> Iterator[Any]:
-    """A node as a real process (ros2 run), stopped (and its group killed) on exit."""
+                 params: dict[str, Any] | None = None, name: str | None = None,
+                 remap: dict[str, str] | None = None) -> Iterator[Any]:
+    """A node as a real process (ros2 run), stopped (and its group killed) on exit.
+
+    ``remap`` renames topics/services (a second instance next to a module's first one).
+    """
     log = log_dir / f'{name or executable}.log'
-    process = start(node_argv(package, executable, params, name), log)
+    process = start(node_argv(package, executable, params, name, remap), log)
     try:
         yield process
     finally:
