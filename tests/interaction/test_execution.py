@@ -14,6 +14,7 @@ from amslam_interaction.execution import (
     ExpertOutcome,
     PlanOutcome,
     Robot,
+    RobotError,
     RobotState,
     StepOutcome,
     WaypointInfo,
@@ -265,3 +266,15 @@ def test_config_rejects_unknown_switches() -> None:
         ExecutionConfig(horizon_strategy='sweep')
     with pytest.raises(ValueError):
         ExecutionConfig(expert_displacement_cells=-1)
+
+
+def test_robot_error_ends_the_phase_with_the_log_so_far() -> None:
+    def broken_plan(target: str, container: str, start: MapPose) -> PlanOutcome:
+        raise RobotError('/amslam/plan_to_object did not answer within 10.0 s')
+
+    robot = FakeRobot(interact=lambda *a: True)
+    robot.plan = broken_plan  # type: ignore[method-assign]
+    result = phase(robot, {'Apple': {30: 9}}).run([PICK_APPLE, GOTO_APPLE, PICK_APPLE])
+    assert result.stop_reason == 'error' and result.subgoals_completed == 1
+    assert len(result.log) == 2 and 'error: /amslam/plan_to_object did not answer' in (
+        result.log[1])

@@ -21,7 +21,8 @@ For every subgoal in order:
 
 A subgoal that fails is logged and the phase goes on with the next one. The phase stops when the
 subgoals are done, or before a step once the episode has ``max_failures`` failures or
-``max_steps`` steps (the simulator ends the episode there too). Every subgoal gets one log line.
+``max_steps`` steps (the simulator ends the episode there too), or when the robot raises
+:class:`RobotError` (stop reason ``error``). Every subgoal gets one log line.
 """
 
 from __future__ import annotations
@@ -109,8 +110,16 @@ class ExpertOutcome:
     goal_horizon: int = 30
 
 
+class RobotError(RuntimeError):
+    """The robot could not do what was asked (a service did not answer): the phase ends with
+    stop reason ``error``, keeping the log so far."""
+
+
 class Robot(ABC):
-    """What the phase needs from the world: the node implements it with services."""
+    """What the phase needs from the world: the node implements it with services.
+
+    Methods raise :class:`RobotError` when the world cannot be reached.
+    """
 
     @abstractmethod
     def state(self) -> RobotState:
@@ -226,13 +235,20 @@ class ExecutionPhase:
                 result.log.append(self._line(sg, False, start_steps,
                                              f'stopped: {self._stop_words(stop.reason)}'))
                 break
+            except RobotError as err:
+                result.stop_reason = ERROR
+                result.log.append(self._line(sg, False, start_steps, f'error: {err}'))
+                break
             result.subgoals_completed += int(ok)
             result.log.append(self._line(sg, ok, start_steps))
         result.waypoints = list(self._waypoints)
         return result
 
     def _line(self, sg: Subgoal, ok: bool, start_steps: int, end: str = '') -> str:
-        steps = self.robot.state().step_count - start_steps
+        try:
+            steps = self.robot.state().step_count - start_steps
+        except RobotError:
+            steps = 0
         status = end or ('done' if ok else 'failed')
         notes = '; '.join(self._notes)
         return (f'[{sg.index}] {sg.describe()} ({sg.source}): {status} after {steps} steps'
