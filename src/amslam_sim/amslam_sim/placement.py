@@ -38,7 +38,8 @@ class Placement:
 
 
 def orientations(size: Vec3, turn: bool = True) -> list[tuple[Vec3, bool]]:
-    """(size, must_fit_inside) options in the order they are tried."""
+    """(size, must_fit_inside) options in the order they are tried (see the module docstring;
+    an object that stands on end may, last, lie flat with its longest side horizontal)."""
     sx, sy, sz = size
     if not turn:
         return [((sx, sy, sz), True), ((sx, sy, sz), False)]
@@ -46,7 +47,10 @@ def orientations(size: Vec3, turn: bool = True) -> list[tuple[Vec3, bool]]:
     a, b, c = sorted(size)
     if c > sz + 1e-6:
         out += [((b, a, c), True), ((a, b, c), True)]
-    return [*out, ((sx, sy, sz), False), ((sy, sx, sz), False)]
+    out += [((sx, sy, sz), False), ((sy, sx, sz), False)]
+    if sz >= c - 1e-6 and c > 1.5 * b:  # long and on end (put upright before): last, flat
+        out += [((c, b, a), True), ((b, c, a), True)]
+    return out
 
 
 def occupied(scene: Scene, receptacle: SceneObject, surface: Surface,
