@@ -121,9 +121,16 @@ def choose_target(ctx: Context, action: str, mask: np.ndarray) -> tuple[SceneObj
 # Door clearance
 
 
-def sweep_rect(obj: SceneObject) -> tuple[float, float, float, float] | None:
+def sweep_cells(obj: SceneObject, scene: Scene | None = None) -> int:
+    """Depth of an object's door sweep in cells (the scene's rules first, else the catalogue)."""
+    table = scene.rules.door_sweep_cells if scene is not None else None
+    return door_sweep_cells(obj.object_type) if table is None else table.get(obj.object_type, 0)
+
+
+def sweep_rect(obj: SceneObject, scene: Scene | None = None) -> \
+        tuple[float, float, float, float] | None:
     """World rectangle (x0, y0, x1, y1) swept by the object's door(s), or None."""
-    cells = door_sweep_cells(obj.object_type)
+    cells = sweep_cells(obj, scene)
     if not cells:
         return None
     b, reach = obj.closed_bbox, cells * GRID_M
@@ -138,16 +145,16 @@ def sweep_rect(obj: SceneObject) -> tuple[float, float, float, float] | None:
     return x0, y0 - reach, x1, y0
 
 
-def in_sweep(obj: SceneObject, xy: tuple[float, float]) -> bool:
-    rect = sweep_rect(obj)
+def in_sweep(obj: SceneObject, xy: tuple[float, float], scene: Scene | None = None) -> bool:
+    rect = sweep_rect(obj, scene)
     if rect is None:
         return False
     x, y = xy
     return rect[0] < x < rect[2] and rect[1] < y < rect[3]
 
 
-def _sweep_message(obj: SceneObject, verb: str) -> str:
-    cells = door_sweep_cells(obj.object_type)
+def _sweep_message(obj: SceneObject, verb: str, scene: Scene | None = None) -> str:
+    cells = sweep_cells(obj, scene)
     return (f'cannot {verb} {obj.object_id}: the agent stands in its door\'s sweep ({cells} '
             f'cell{"s" if cells > 1 else ""} in front of it); back up first')
 
@@ -183,11 +190,19 @@ def pickup(ctx: Context, obj: SceneObject) -> Outcome:
     return Outcome(True, f'picked up {obj.object_id}', obj.object_id)
 
 
+def scene_accepts(scene: Scene, receptacle_type: str, object_type: str) -> bool:
+    """Receptacle acceptance: the scene's rules when it has a table, else the catalogue's."""
+    table = scene.rules.accepts
+    if table is None:
+        return accepts(receptacle_type, object_type)
+    return object_type in table.get(receptacle_type, frozenset())
+
+
 def put_object(ctx: Context, recep: SceneObject, mask: np.ndarray | None = None) -> Outcome:
     """Put the held object where the mask points on the receptacle (nearest free spot on the
     surface closest below that point), else nearest the agent."""
     scene, held = ctx.scene, ctx.scene.get(ctx.held)  # type: ignore[arg-type]
-    if not accepts(recep.object_type, held.object_type):
+    if not scene_accepts(scene, recep.object_type, held.object_type):
         return Outcome(False, f'{recep.object_type} does not accept {held.object_type}',
                        recep.object_id)
     if recep.kind.openable and not recep.is_open:
@@ -211,8 +226,8 @@ def put_object(ctx: Context, recep: SceneObject, mask: np.ndarray | None = None)
 def open_object(ctx: Context, obj: SceneObject) -> Outcome:
     if obj.is_open:
         return Outcome(False, f'{obj.object_id} is already open', obj.object_id)
-    if in_sweep(obj, ctx.agent_xy):
-        return Outcome(False, _sweep_message(obj, 'open'), obj.object_id)
+    if in_sweep(obj, ctx.agent_xy, ctx.scene):
+        return Outcome(False, _sweep_message(obj, 'open', ctx.scene), obj.object_id)
     if obj.object_type == 'Microwave' and obj.is_toggled:
         obj.is_toggled = False
     obj.is_open = True
@@ -224,8 +239,8 @@ def open_object(ctx: Context, obj: SceneObject) -> Outcome:
 def close_object(ctx: Context, obj: SceneObject) -> Outcome:
     if not obj.is_open:
         return Outcome(False, f'{obj.object_id} is already closed', obj.object_id)
-    if in_sweep(obj, ctx.agent_xy):
-        return Outcome(False, _sweep_message(obj, 'close'), obj.object_id)
+    if in_sweep(obj, ctx.agent_xy, ctx.scene):
+        return Outcome(False, _sweep_message(obj, 'close', ctx.scene), obj.object_id)
     obj.is_open = False
     _shift_contents(ctx.scene, obj, -1.0)
     if obj.object_type == 'Fridge':
@@ -261,7 +276,8 @@ def toggle_off(ctx: Context, obj: SceneObject) -> Outcome:
 
 def slice_object(ctx: Context, obj: SceneObject) -> Outcome:
     scene = ctx.scene
-    piece_type, n = SLICED_INTO[obj.object_type]
+    table = scene.rules.sliced_into or SLICED_INTO
+    piece_type, n = table.get(obj.object_type, SLICED_INTO[obj.object_type])
     for k, box in enumerate(_piece_boxes(obj.closed_bbox, n, piece_type)):
         built = block(LocalFrame(box.lo[0], box.lo[1], box.hi[0], box.hi[1], 0), box.lo[2],
                       box.size[2], object_type=piece_type)

@@ -92,7 +92,7 @@ def interaction_poses(scene: Scene, renderer: Renderer, object_id: str,
     found: list[Pose] = []
     renders = 0
     for i, j in candidate_cells(scene, grid, obj, visibility_m):
-        if in_sweep(obj, (i * GRID_M, j * GRID_M)):
+        if in_sweep(obj, (i * GRID_M, j * GRID_M), scene):
             continue
         for r in rotations_towards(obj, i, j):
             for h in horizons_towards(obj, i, j, renderer.config.eye_height_m)[:4]:

@@ -9,7 +9,7 @@ also depends on the objects that stand on the floor (:mod:`amslam_sim.navigation
 from __future__ import annotations
 
 import dataclasses
-from collections.abc import Iterator
+from collections.abc import Iterator, Mapping
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -111,6 +111,21 @@ class Shell:
 
 
 @dataclass(frozen=True)
+class SceneRules:
+    """Per-scene replacements of the catalogue's interaction tables (None: the catalogue's).
+
+    ``accepts``: receptacle type -> the object types it accepts; ``door_sweep_cells``: openable
+    type -> depth of its door's sweep in cells (types not listed: no sweep); ``sliced_into``:
+    sliceable type -> (piece type, number of pieces). Replicas of external data (the ALFRED
+    replica, :mod:`amslam_sim.alfred_replica`) set them; procedural scenes keep the defaults.
+    """
+
+    accepts: Mapping[str, frozenset[str]] | None = None
+    door_sweep_cells: Mapping[str, int] | None = None
+    sliced_into: Mapping[str, tuple[str, int]] | None = None
+
+
+@dataclass(frozen=True)
 class Pose:
     """An agent pose on the grid: cell (i, j), rotation and camera horizon in degrees."""
 
@@ -139,6 +154,7 @@ class Scene:
     layout_key: tuple = ()
     version: int = 0
     _next_instance: int = 1
+    rules: SceneRules = field(default_factory=SceneRules)
 
     def __post_init__(self) -> None:
         self.floor = np.asarray(self.floor, dtype=bool)
