@@ -119,6 +119,9 @@ _TABLE: tuple[tuple[str, float, float, float, str], ...] = (
     ('FloorLamp', 0.35, 0.35, 1.6, 'TF'), ('Television', 0.9, 0.08, 0.55, 'T'),
     ('HousePlant', 0.3, 0.3, 0.5, 'F'), ('Painting', 0.8, 0.04, 0.6, 'W'),
     ('Mirror', 0.6, 0.03, 0.8, 'W'),
+    # types of the ALFRED replica (amslam_sim.alfred_replica) that procedural rooms do not use
+    ('TVStand', 1.2, 0.5, 0.6, 'RF'), ('Boots', 0.3, 0.25, 0.3, 'PF'),
+    ('Footstool', 0.45, 0.45, 0.45, 'F'),
 )
 
 
