@@ -39,7 +39,6 @@ from amslam_sim.geometry import heading
 from amslam_sim.goals import GoalStatus, evaluate
 from amslam_sim.interaction_pose import (
     HORIZONS,
-    Candidate,
     PoseProbe,
     in_frustum,
     visible_poses,
@@ -404,6 +403,8 @@ class NavigationPlan:
     actions: tuple[str, ...] = ()
     goal: Pose | None = None
     unperturbed_goal: Pose | None = None
+    action: str = ''      # the interaction the pose is for, and its object
+    object_id: str = ''
 
 
 def subgoal_source(task: TaskSpec) -> list[SubgoalSpec]:
@@ -473,27 +474,25 @@ def _try_at(sim: Simulator, pose: Pose, action: str, object_id: str) -> bool:
 def interaction_pose(sim: Simulator, prims: list[Primitive], probe: PoseProbe | None = None,
                      field: DistanceField | None = None, max_tries: int = MAX_POSE_TRIES,
                      ) -> tuple[Pose, Primitive] | None:
-    """The cheapest pose (from the current state) where one of the primitives succeeds; the
-    first visible pose when none could be verified; None when nothing is visible."""
+    """The cheapest pose (from the current state) where the first primitive that can succeed
+    does (the planned instance first, others of its type after); the first visible pose when
+    none could be verified; None when nothing is visible."""
     probe = probe or PoseProbe(sim.config.camera)
     field = field or distance_field(sim)
-    fallback: tuple[Candidate, Primitive] | None = None
-    best: tuple[Candidate, Primitive] | None = None
+    fallback: tuple[Pose, Primitive] | None = None
     for action, oid in prims:
         obj = sim.scene.get(oid)
         poses = visible_poses(sim.scene, probe, obj, field, sim.state.horizon_deg,
                               sim.config.visibility_distance_m,
                               action in ('OpenObject', 'CloseObject'))
         for tries, cand in enumerate(poses):
-            if tries >= max_tries or (best is not None and cand.cost >= best[0].cost):
+            if tries >= max_tries:
                 break
             if fallback is None:
-                fallback = (cand, (action, oid))
+                fallback = (cand.pose, (action, oid))
             if _try_at(sim, cand.pose, action, oid):
-                best = (cand, (action, oid))
-                break
-    chosen = best or fallback
-    return None if chosen is None else (chosen[0].pose, chosen[1])
+                return cand.pose, (action, oid)
+    return fallback
 
 
 def perturb(sim: Simulator, field: DistanceField, goal: Pose, displacement_cells: int,
@@ -536,11 +535,11 @@ def navigation_to_subgoal(sim: Simulator, task: TaskSpec, subgoal_index: int,
     found = interaction_pose(sim, prims, probe, field)
     if found is None:
         return NavigationPlan(False, f'no interaction pose for {prims[0][0]} {prims[0][1]}')
-    goal, _prim = found
+    goal, (action, oid) = found
     rng = np.random.default_rng(seed)
     final = perturb(sim, field, goal, displacement_cells, random_horizon, rng)
     actions = path_actions(field, sim.state.horizon_deg, final)
-    return NavigationPlan(True, 'ok', tuple(actions), final, goal)
+    return NavigationPlan(True, 'ok', tuple(actions), final, goal, action, oid)
 
 
 # ---------------------------------------------------------------------------------------------
@@ -584,12 +583,13 @@ def main(argv: list[str] | None = None) -> int:
     indices = range(args.start, stop)
     bar = Progress(len(indices), f'expert {args.split}')
     t0 = time.monotonic()
-    solved, lengths, failures = 0, [], []
+    solved, same, lengths, failures = 0, 0, [], []
     per_type: dict[str, list[int]] = {}
     for index in indices:
         ep = benchmark.episode(args.split, index, args.seed)
-        ok, n_actions, message = run_episode(ep.scene, ep.task, args.mode, ep.extras)
+        ok, n_actions, message, identical = run_episode(ep.scene, ep.task, args.mode, ep.extras)
         solved += ok
+        same += identical
         lengths.append(n_actions)
         per_type.setdefault(ep.task.task_type, [0, 0])
         per_type[ep.task.task_type][0] += ok
@@ -601,6 +601,7 @@ def main(argv: list[str] | None = None) -> int:
     out: dict[str, object] = {
         'split': args.split, 'seed': args.seed, 'mode': args.mode, 'solved': solved,
         'total': len(lengths), 'success_rate': solved / max(len(lengths), 1),
+        'same_actions_as_recorded': same,
         'mean_expert_steps': float(np.mean(lengths)) if lengths else 0.0,
         'per_type': {t: {'solved': v[0], 'total': v[1]} for t, v in sorted(per_type.items())},
         'failures': failures[:20], 'seconds': round(time.monotonic() - t0, 2),
@@ -614,20 +615,22 @@ def main(argv: list[str] | None = None) -> int:
 
 
 def run_episode(scene: Scene, task: TaskSpec, mode: str = 'replan',
-                extras: dict[str, object] | None = None) -> tuple[bool, int, str]:
+                extras: dict[str, object] | None = None) -> tuple[bool, int, str, bool]:
     """Run the expert (or replay its demonstration) from a task's start state in a fresh
-    simulator; returns (goal conditions all met, actions, message)."""
-    sim = Simulator(sim_config_for_expert())
+    simulator with the standard limits (1000 steps, 10 failures); returns (goal conditions all
+    met, actions, message, same actions as the recorded demonstration)."""
+    sim = Simulator()
     sim.reset_scene(scene, task.split, task.index, task.seed)
     if mode == 'replay':
         n, message = replay(sim, task)
         goal = evaluate(sim, task)
-        return goal.success and n == task.expert_steps, n, message
+        return goal.success and n == task.expert_steps, n, message, n == task.expert_steps
     plan = (extras or {}).get('plan')
     if plan is None:
-        return False, 0, 'the episode carries no plan to re-run (use --mode replay)'
+        return False, 0, 'the episode carries no plan to re-run (use --mode replay)', False
     demo = run_plan(sim, plan, task)  # type: ignore[arg-type]
-    return demo.success, len(demo.actions), demo.message
+    ok = demo.success and not sim.state.done
+    return ok, len(demo.actions), demo.message, tuple(demo.actions) == task.expert_actions
 
 
 if __name__ == '__main__':

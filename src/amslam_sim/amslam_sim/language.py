@@ -62,7 +62,7 @@ WALK: dict[str, Bank] = {
             ('go forward a bit', False), ('take a couple of steps', False),
             ('advance a few paces', True)),
     'medium': (('walk forward', False), ('go straight', False), ('walk straight ahead', False),
-               ('keep walking', False), ('head forward', False), ('proceed straight', True)),
+               ('head forward', False), ('walk ahead', False), ('proceed straight', True)),
     'long': (('walk across the room', False), ('go straight across the room', False),
              ('walk to the other side of the room', False), ('walk all the way forward', False),
              ('traverse the room', True)),
@@ -81,7 +81,7 @@ NEAR: Bank = ((' by the {X}', False), (' next to the {X}', False), (' near the {
               (' beside the {X}', False), (' adjacent to the {X}', True))
 GOTO_WITH_ROUTE: Bank = (
     ('{route}{arrive}{lm}.', False), ('{route}, then face the {T}{lm}.', False),
-    ('{route}{arrive}{side}.', False), ('{route}{arrive}.', False),
+    ('{route}{arrive}{turned_side}.', False), ('{route}{arrive}.', False),
     ('{route}, then proceed to the {T}{lm}.', True),
 )
 GOTO_PLAIN: Bank = (
@@ -239,9 +239,12 @@ UNSEEN_ONLY_TEMPLATE_PHRASES: tuple[str, ...] = (
 UNSEEN_ONLY_PHRASES: tuple[str, ...] = tuple(sorted(set(UNSEEN_ONLY_NAMES)
                                                     | set(UNSEEN_ONLY_TEMPLATE_PHRASES)))
 
-NOISE_P = 0.15
+# Room words a name may carry only in its own room ('kitchen sink' is not said in a bathroom).
+ROOM_NAME_WORDS: tuple[str, ...] = ('kitchen', 'bathroom')
+
+NOISE_P = 0.12
 OPTIONAL_DETAIL_P = 0.55
-UNSEEN_WEIGHT = 1.5
+UNSEEN_WEIGHT = 0.5
 
 
 # ---------------------------------------------------------------------------------------------
@@ -254,6 +257,7 @@ class Speaker:
     rng: np.random.Generator
     unseen: bool
     chosen: dict[str, str]
+    room_type: str = ''
 
     def choose(self, bank: Bank) -> str:
         options = [t for t, only in bank if self.unseen or not only]
@@ -266,15 +270,23 @@ class Speaker:
         if not object_type:
             return 'object'
         if object_type not in self.chosen:
-            self.chosen[object_type] = pick_name(object_type, self.rng, self.unseen)
+            self.chosen[object_type] = self._fresh(object_type)
             name = self.chosen[object_type]
         elif self.rng.random() < 0.25:
-            name = pick_name(object_type, self.rng, self.unseen)
+            name = self._fresh(object_type)
         else:
             name = self.chosen[object_type]
         small = not kind(object_type).is_large if _known(object_type) else False
         if colour and small and self.rng.random() < 0.2 and ' of ' not in name:
             name = f'{colour_word(object_type)} {name}'
+        return name
+
+    def _fresh(self, object_type: str) -> str:
+        name = ''
+        for _ in range(8):
+            name = pick_name(object_type, self.rng, self.unseen)
+            if all(w == self.room_type or w not in name for w in ROOM_NAME_WORDS):
+                return name
         return name
 
     def maybe(self, p: float = OPTIONAL_DETAIL_P) -> bool:
@@ -393,13 +405,15 @@ def goto_instruction(sp: Speaker, scene: Scene, ctx: SubgoalContext) -> str:
         place = scene.objects.get(lead.parent, lead)
     target = _goto_target(sp, spec, lead)
     lm = _near(sp, scene, place, (spec.target, spec.container))
-    side = ''
+    steps = route(ctx.actions)
+    walks = [s for s in steps if s[0] == 'walk']
+    side = turned_side = ''
     if place is not None and ctx.start_pose is not None and sp.maybe(0.5):
         c = place.bbox.centre
         side = sp.choose(SIDE[bearing(ctx.start_pose, c[0], c[1])])
-    steps = route(ctx.actions)
-    walks = [s for s in steps if s[0] == 'walk']
-    values = {'T': target, 'lm': lm, 'side': side}
+        turned_side = sp.choose(SIDE[bearing(_after_first_turn(ctx.start_pose, steps), c[0],
+                                             c[1])])
+    values = {'T': target, 'lm': lm, 'side': side, 'turned_side': turned_side}
     if not steps:
         looks = [a for a in ctx.actions if a in ('LookUp', 'LookDown')]
         direction = 'down' if looks and looks[0] == 'LookDown' else 'up'
@@ -413,6 +427,14 @@ def goto_instruction(sp: Speaker, scene: Scene, ctx: SubgoalContext) -> str:
     else:
         text = _fill(sp.choose(GOTO_PLAIN), **values)
     return _sentence(text)
+
+
+def _after_first_turn(pose: Pose, steps: list[tuple[str, object]]) -> Pose:
+    """The pose once the route's opening turn is done (the frame "on your left" refers to)."""
+    if not steps or steps[0][0] != 'turn':
+        return pose
+    delta = {'left': -90, 'right': 90, 'around': 180}[str(steps[0][1])]
+    return Pose(pose.i, pose.j, (pose.rotation_deg + delta) % 360, pose.horizon_deg)
 
 
 def _goto_target(sp: Speaker, spec: SubgoalSpec, lead: SceneObject | None) -> str:
@@ -460,8 +482,9 @@ def interaction_instruction(sp: Speaker, scene: Scene, ctx: SubgoalContext) -> s
     if t == 'PickupObject':
         rec = ctx.main('PickupObject')
         obj = sp.name(spec.target, colour=True)
-        if ctx.main('OpenObject') is not None and spec.container:
-            return _sentence(_fill(sp.choose(PICKUP_OPEN), O=obj, C=sp.name(spec.container)))
+        opened = ctx.main('OpenObject')
+        if opened is not None:
+            return _sentence(_fill(sp.choose(PICKUP_OPEN), O=obj, C=sp.name(opened.object_type)))
         target = _obj(scene, ids[0]) if ids else None
         return _sentence(_fill(sp.choose(PICKUP), O=obj, **{
             'from': _from_phrase(sp, spec.container),
@@ -486,8 +509,9 @@ def interaction_instruction(sp: Speaker, scene: Scene, ctx: SubgoalContext) -> s
         knife = _obj(scene, ids[1]) if len(ids) > 1 else None
         k = sp.name(knife.object_type) if knife is not None else 'knife'
         obj = sp.name(spec.target, colour=True)
-        if ctx.main('OpenObject') is not None and spec.container:
-            return _sentence(_fill(sp.choose(SLICE_OPEN), O=obj, C=sp.name(spec.container)))
+        opened = ctx.main('OpenObject')
+        if opened is not None:
+            return _sentence(_fill(sp.choose(SLICE_OPEN), O=obj, C=sp.name(opened.object_type)))
         on = ''
         if spec.container and sp.maybe(0.4):
             on = f' {preposition(spec.container, sp.rng)} the {sp.name(spec.container)}'
@@ -522,7 +546,7 @@ def annotate(split: str, task: TaskSpec, demo: Demonstration, scene: Scene,
              rng: np.random.Generator) -> tuple[str, list[str]]:
     """(goal, one instruction per subgoal) for a task solved by ``demo`` from the start
     ``scene``, with the vocabulary of ``split``."""
-    sp = Speaker(rng, is_unseen(split), {})
+    sp = Speaker(rng, is_unseen(split), {}, scene.room_type)
     goal = add_noise(goal_text(sp, task), rng)
     out = []
     for ctx in contexts(demo):

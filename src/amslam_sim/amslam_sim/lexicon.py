@@ -175,7 +175,7 @@ def names(object_type: str, unseen: bool) -> list[str]:
 
 
 def pick_name(object_type: str, rng: np.random.Generator, unseen: bool,
-              unseen_weight: float = 1.5) -> str:
+              unseen_weight: float = 0.6) -> str:
     """A name for a type: the first (most common) name weighs double; unseen-only names get
     ``unseen_weight`` each in the unseen splits."""
     seen = names(object_type, False)

@@ -8,7 +8,6 @@ distances. Grids are ``bool [ni, nj]`` indexed ``[i - origin[0], j - origin[1]]`
 
 from __future__ import annotations
 
-from collections import deque
 from dataclasses import dataclass
 
 import numpy as np
@@ -22,13 +21,9 @@ _STEPS = {r // 90: heading(r) for r in (0, 90, 180, 270)}
 @dataclass
 class DistanceField:
     """Distances from one start state: ``dist[a, b, k]`` (int32, -1 unreachable) for cell
-    ``(a + origin[0], b + origin[1])`` and rotation ``90 k``; ``parent`` holds the flat index of
-    the predecessor state and ``via`` the action index (0 MoveAhead, 1 RotateLeft,
-    2 RotateRight) that led to each state."""
+    ``(a + origin[0], b + origin[1])`` and rotation ``90 k``."""
 
     dist: np.ndarray
-    parent: np.ndarray
-    via: np.ndarray
     origin: tuple[int, int]
     start: tuple[int, int, int]
 
@@ -44,17 +39,27 @@ class DistanceField:
         return (self.dist >= 0).any(axis=2)
 
     def actions_to(self, i: int, j: int, rotation_deg: int) -> list[str]:
-        """The actions of a shortest path to (i, j, r) (ValueError when unreachable)."""
-        if self.cost(i, j, rotation_deg) < 0:
+        """The actions of a shortest path to (i, j, r) (ValueError when unreachable). Walking
+        back from the goal, a MoveAhead is preferred to a turn when both are shortest."""
+        d = self.cost(i, j, rotation_deg)
+        if d < 0:
             raise ValueError(f'state ({i}, {j}, {rotation_deg}) is not reachable')
-        shape = self.dist.shape
-        k = np.ravel_multi_index((i - self.origin[0], j - self.origin[1],
-                                  (rotation_deg % 360) // 90), shape)
+        a, b, k = i - self.origin[0], j - self.origin[1], (rotation_deg % 360) // 90
+        dist = self.dist
         out: list[str] = []
-        names = ('MoveAhead', 'RotateLeft', 'RotateRight')
-        while self.parent.flat[k] >= 0:
-            out.append(names[int(self.via.flat[k])])
-            k = int(self.parent.flat[k])
+        while d > 0:
+            da, db = _STEPS[k]
+            pa, pb = a - da, b - db
+            if 0 <= pa < dist.shape[0] and 0 <= pb < dist.shape[1] and dist[pa, pb, k] == d - 1:
+                out.append('MoveAhead')
+                a, b = pa, pb
+            elif dist[a, b, (k + 1) % 4] == d - 1:
+                out.append('RotateLeft')
+                k = (k + 1) % 4
+            else:
+                out.append('RotateRight')
+                k = (k - 1) % 4
+            d -= 1
         out.reverse()
         return out
 
@@ -63,35 +68,40 @@ def distances(grid: np.ndarray, origin: tuple[int, int], start: tuple[int, int, 
               blocked: set[tuple[int, int]] | frozenset[tuple[int, int]] = frozenset(),
               ) -> DistanceField:
     """Breadth-first search from ``start = (i, j, rotation_deg)`` over free cells of ``grid``
-    (cells in ``blocked`` are treated as occupied). The start cell itself is always allowed."""
+    (cells in ``blocked`` are treated as occupied; the start cell is always allowed), one
+    wavefront per cost level over the whole state array."""
     ni, nj = grid.shape
-    free = grid.copy()
+    free = grid.astype(bool).copy()
     for i, j in blocked:
         a, b = i - origin[0], j - origin[1]
         if 0 <= a < ni and 0 <= b < nj:
             free[a, b] = False
     dist = np.full((ni, nj, 4), UNREACHED, dtype=np.int32)
-    parent = np.full((ni, nj, 4), -1, dtype=np.int64)
-    via = np.zeros((ni, nj, 4), dtype=np.int8)
     a0, b0, k0 = start[0] - origin[0], start[1] - origin[1], (start[2] % 360) // 90
-    field = DistanceField(dist, parent, via, origin, (start[0], start[1], start[2] % 360))
+    field = DistanceField(dist, origin, (start[0], start[1], start[2] % 360))
     if not (0 <= a0 < ni and 0 <= b0 < nj):
         return field
     free[a0, b0] = True
-    dist[a0, b0, k0] = 0
-    todo = deque([(a0, b0, k0)])
-    while todo:
-        a, b, k = todo.popleft()
-        d = dist[a, b, k] + 1
-        here = (a * nj + b) * 4 + k
-        da, db = _STEPS[k]
-        for na, nb, nk, act in ((a + da, b + db, k, 0), (a, b, (k - 1) % 4, 1),
-                                (a, b, (k + 1) % 4, 2)):
-            if 0 <= na < ni and 0 <= nb < nj and free[na, nb] and dist[na, nb, nk] < 0:
-                dist[na, nb, nk] = d
-                parent[na, nb, nk] = here
-                via[na, nb, nk] = act
-                todo.append((na, nb, nk))
+    free4 = np.repeat(free[:, :, None], 4, axis=2)
+    seen = np.zeros((ni, nj, 4), dtype=bool)
+    front = np.zeros((ni, nj, 4), dtype=bool)
+    front[a0, b0, k0] = True
+    seen |= front
+    dist[front] = 0
+    level = 0
+    while front.any():
+        level += 1
+        nxt = np.roll(front, 1, axis=2) | np.roll(front, -1, axis=2)  # turns
+        for k, (da, db) in _STEPS.items():  # MoveAhead in each rotation
+            layer = front[:, :, k]
+            moved = np.zeros_like(layer)
+            src = layer[max(0, -da):ni - max(0, da), max(0, -db):nj - max(0, db)]
+            moved[max(0, da):ni - max(0, -da), max(0, db):nj - max(0, -db)] = src
+            nxt[:, :, k] |= moved
+        nxt &= free4 & ~seen
+        dist[nxt] = level
+        seen |= nxt
+        front = nxt
     return field
 
 
