@@ -82,7 +82,9 @@ def _frustum_mask(lo: np.ndarray, hi: np.ndarray, x: np.ndarray, y: np.ndarray, 
     else:
         f0, f1, l0, l1 = x - hi[0], x - lo[0], lo[1] - y, hi[1] - y
     f0 = np.maximum(f0, 0.02)
-    ok = f1 > f0
+    near = np.hypot(np.maximum(np.maximum(lo[0] - x, x - hi[0]), 0.0),
+                    np.maximum(np.maximum(lo[1] - y, y - hi[1]), 0.0))
+    ok = (f1 > f0) & (near <= reach_m)
     f1 = np.maximum(f1, f0)
     lim = HALF_FOV_DEG + _MARGIN_DEG
     lat = np.degrees(np.stack([np.arctan2(lv, fv) for lv in (l0, l1) for fv in (f0, f1)]))

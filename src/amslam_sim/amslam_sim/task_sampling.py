@@ -230,14 +230,23 @@ def feasible(scene: Scene, draft: TaskDraft, visibility: Visibility) -> bool:
 
 
 def sample(scene: Scene, task_type: str, rng: np.random.Generator,
-           visibility: Visibility | None = None) -> TaskDraft | None:
-    """A feasible task of the type in the scene whose goal conditions are all unmet, or None."""
+           visibility: Visibility | None = None, sliced: bool | None = None,
+           ) -> TaskDraft | None:
+    """A feasible task of the type in the scene whose goal conditions are all unmet, or None.
+
+    ``sliced``: None draws the sliced variant with :data:`SLICED_P` (falling back to the whole
+    object); True / False asks for that variant only.
+    """
     visibility = visibility or Visibility(scene)
-    sliceable = [t for t in SLICEABLE_TARGETS if _instances(scene, t)]
-    sliced = bool(sliceable and _knife(scene, rng) is not None
-                  and rng.random() < SLICED_P[task_type])
+    if sliced is None:
+        sliceable = [t for t in SLICEABLE_TARGETS if _instances(scene, t)]
+        draw = bool(sliceable and _knife(scene, rng) is not None
+                    and rng.random() < SLICED_P[task_type])
+        variants: tuple[bool, ...] = (True, False) if draw else (False,)
+    else:
+        variants = (sliced,)
     tries = 0
-    for with_slices in ((True, False) if sliced else (False,)):
+    for with_slices in variants:
         for draft in SAMPLERS[task_type](scene, rng, with_slices):
             tries += 1
             if tries > MAX_DRAFTS:
