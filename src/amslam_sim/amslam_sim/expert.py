@@ -416,11 +416,12 @@ def subgoal_source(task: TaskSpec) -> list[SubgoalSpec]:
 def _by_type(scene: Scene, object_type: str, container: str = '') -> list[SceneObject]:
     from amslam_sim.goals import matches
 
-    objs = [o for o in scene.objects.values() if matches(o.object_type, object_type)
+    table = scene.rules.sliced_into
+    objs = [o for o in scene.objects.values() if matches(o.object_type, object_type, table)
             and not o.is_picked_up]
     if container:
         inside = [o for o in objs if o.parent and matches(scene.get(o.parent).object_type,
-                                                          container)]
+                                                          container, table)]
         objs = inside or objs
     return objs
 

@@ -31,7 +31,7 @@ microwave that stands on the counter is not on the counter.
 
 from __future__ import annotations
 
-from collections.abc import Collection
+from collections.abc import Collection, Mapping
 from typing import TYPE_CHECKING, NamedTuple
 
 from amslam_sim.benchmark import PddlParams, TaskSpec
@@ -70,28 +70,37 @@ class GoalStatus(NamedTuple):
         return self.met / self.total
 
 
-def slice_type(object_type: str) -> str:
+SlicingTable = Mapping[str, tuple[str, int]]
+
+
+def _slice_of(table: SlicingTable | None) -> Mapping[str, str]:
+    return SLICE_OF if table is None else {piece: base for base, (piece, _n) in table.items()}
+
+
+def slice_type(object_type: str, table: SlicingTable | None = None) -> str:
     """The piece type of a sliceable type (``Apple`` -> ``AppleSliced``, ``Egg`` ->
-    ``EggCracked``); a name that already is a piece type is returned as is."""
-    if object_type in SLICE_OF:
+    ``EggCracked``; ``table``: a scene's slicing rules instead of the catalogue's); a name that
+    already is a piece type is returned as is."""
+    sliced_into = SLICED_INTO if table is None else table
+    if object_type in _slice_of(table):
         return object_type
-    if object_type in SLICED_INTO:
-        return SLICED_INTO[object_type][0]
+    if object_type in sliced_into:
+        return sliced_into[object_type][0]
     return object_type + 'Sliced'
 
 
-def target_type(pddl: PddlParams) -> str:
+def target_type(pddl: PddlParams, table: SlicingTable | None = None) -> str:
     """The type the task's target must have: the object, or its slice when ``object_sliced``."""
-    return slice_type(pddl.object_target) if pddl.object_sliced else pddl.object_target
+    return slice_type(pddl.object_target, table) if pddl.object_sliced else pddl.object_target
 
 
-def matches(object_type: str, name: str) -> bool:
+def matches(object_type: str, name: str, table: SlicingTable | None = None) -> bool:
     """True when an object of ``object_type`` counts as a ``name`` (see the module docstring)."""
     if not name:
         return False
     if object_type == name or object_type in ALIASES.get(name, ()):
         return True
-    return SLICE_OF.get(object_type) == name
+    return _slice_of(table).get(object_type) == name
 
 
 def _has(obj: SceneObject, prop: str) -> bool:
@@ -100,8 +109,11 @@ def _has(obj: SceneObject, prop: str) -> bool:
 
 
 def instances(scene: Scene, name: str, prop: str) -> list[SceneObject]:
-    """Objects matching a type name whose kind has the property (``pickupable``, ...)."""
-    return [o for o in scene.objects.values() if matches(o.object_type, name) and _has(o, prop)]
+    """Objects matching a type name whose kind has the property (``pickupable``, ...); slices
+    follow the scene's slicing rules."""
+    table = scene.rules.sliced_into
+    return [o for o in scene.objects.values()
+            if matches(o.object_type, name, table) and _has(o, prop)]
 
 
 def containers(scene: Scene, obj: SceneObject) -> list[str]:
@@ -121,8 +133,9 @@ def is_in(scene: Scene, obj: SceneObject, receptacle_ids: Collection[str]) -> bo
     return any(c in receptacle_ids for c in containers(scene, obj))
 
 
-def _sliced_met(targets: list[SceneObject], cap: int) -> int:
-    pieces = [o for o in targets if o.is_sliced or o.object_type in SLICE_OF]
+def _sliced_met(scene: Scene, targets: list[SceneObject], cap: int) -> int:
+    piece_types = _slice_of(scene.rules.sliced_into)
+    pieces = [o for o in targets if o.is_sliced or o.object_type in piece_types]
     return min(len(pieces), cap)
 
 
@@ -137,11 +150,11 @@ def goal_conditions(task_type: str, pddl: PddlParams, scene: Scene, held: str | 
     if task_type not in BASE_TOTAL:
         raise ValueError(f"unknown task type '{task_type}' (known: {', '.join(TASK_TYPES)})")
     total, met = BASE_TOTAL[task_type], 0
-    targets = instances(scene, target_type(pddl), 'pickupable')
+    targets = instances(scene, target_type(pddl, scene.rules.sliced_into), 'pickupable')
     if pddl.object_sliced:
         extra = 2 if task_type == 'pick_two_obj_and_place' else 1
         total += extra
-        met += _sliced_met(targets, extra)
+        met += _sliced_met(scene, targets, extra)
     if task_type == 'pick_and_place_simple':
         met += _placed_simple(scene, targets, pddl.parent_target)
     elif task_type == 'pick_two_obj_and_place':

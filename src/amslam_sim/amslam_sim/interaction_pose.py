@@ -113,8 +113,8 @@ def candidates(scene: Scene, obj: SceneObject, field: DistanceField, horizon_deg
                     np.maximum.reduce([lo[1] - y, np.zeros_like(y), y - hi[1]]))
     keep = near <= reach_m
     if check_sweep:
-        keep &= np.array([not in_sweep(obj, (float(a), float(c))) for a, c in zip(x, y,
-                                                                                 strict=True)])
+        keep &= np.array([not in_sweep(obj, (float(a), float(c)), scene)
+                          for a, c in zip(x, y, strict=True)])
     cells, i, j, x, y = cells[keep], i[keep], j[keep], x[keep], y[keep]
     c = b.centre
     ideal = np.degrees(np.arctan2(eye_m - c[2], np.maximum(np.hypot(c[0] - x, c[1] - y), 1e-3)))

@@ -233,7 +233,7 @@ UNSEEN_ONLY_TEMPLATE_PHRASES: tuple[str, ...] = (
     'swivel', 'pivot', 'about-face', 'shuffle', 'advance', 'paces', 'proceed', 'traverse',
     'halt', 'at your back', 'adjacent to', 'make your way', 'navigate', 'glance', 'fetch',
     'snatch', 'lift', 'shut', 'deposit', 'stash', 'toss', 'nuke', 'zap', 'retrieve',
-    'refrigerate', 'briefly', 'scrub', 'douse', 'chop', 'dice', 'carve', 'flick', 'illuminate',
+    'refrigerate', 'briefly', 'douse', 'chop', 'dice', 'carve', 'flick', 'illuminate',
     'scrutinize', 'beneath', 'relocate', 'your task is', 'containing',
 )
 UNSEEN_ONLY_PHRASES: tuple[str, ...] = tuple(sorted(set(UNSEEN_ONLY_NAMES)

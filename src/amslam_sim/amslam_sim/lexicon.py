@@ -34,7 +34,7 @@ NAMES: dict[str, tuple[tuple[str, ...], tuple[str, ...]]] = {
     'Bed': (('bed',), ()),
     'Dresser': (('dresser',), ('chest of drawers',)),
     'Toilet': (('toilet',), ('commode',)),
-    'BathtubBasin': (('bathtub', 'bath tub', 'bath'), ('tub',)),
+    'BathtubBasin': (('bathtub', 'bath'), ('tub',)),
     'Ottoman': (('ottoman', 'footstool', 'foot rest'), ('pouf',)),
     'DiningTable': (('table', 'dining table', 'kitchen table'), ('dinner table',)),
     'SideTable': (('side table', 'night stand', 'small table', 'nightstand'), ('end table',)),
