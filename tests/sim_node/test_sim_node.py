@@ -148,3 +148,27 @@ def test_step_after_the_episode_ended(sim: Client) -> None:
     assert not late.success and 'ended' in late.message
     judged = sim.call(sim.eval_client, sim.Evaluate.Request())
     assert judged.success and judged.goal_conditions_total >= 1 and not judged.task_success
+
+
+def test_oracle_services_answer_and_refuse(sim: Client) -> None:
+    from amslam_msgs.srv import ExpertNavigation, GetObjectMask, GetSubgoals
+
+    reset = sim.reset('valid_unseen', 0, 0)
+    subgoals = sim.call(sim.node.create_client(GetSubgoals, '/sim/gt/subgoals'),
+                        GetSubgoals.Request())
+    assert subgoals.success and len(subgoals.subgoals) == len(reset.task.instructions)
+    assert subgoals.subgoals[0].type == 'GotoLocation'
+    assert all(s.source == 'oracle' for s in subgoals.subgoals)
+    expert = sim.node.create_client(ExpertNavigation, '/sim/gt/expert_navigation')
+    route = sim.call(expert, ExpertNavigation.Request(subgoal_index=0))
+    assert route.success and route.actions
+    for action in route.actions:
+        assert sim.step(action).success
+    target = subgoals.subgoals[1].target
+    masks = sim.node.create_client(GetObjectMask, '/sim/gt/object_mask')
+    found = sim.call(masks, GetObjectMask.Request(object_type=target))
+    assert found.success and found.area > 0 and found.mask.encoding == 'mono8'
+    missing = sim.call(masks, GetObjectMask.Request(object_type='Spaceship'))
+    assert not missing.success and 'Spaceship' in missing.message
+    bad = sim.call(expert, ExpertNavigation.Request(subgoal_index=99))
+    assert not bad.success and 'out of range' in bad.message

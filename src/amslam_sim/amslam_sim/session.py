@@ -15,6 +15,7 @@ import numpy as np
 from amslam_sim import benchmark
 from amslam_sim.benchmark import SubgoalSpec, TaskSpec
 from amslam_sim.errors import SimError
+from amslam_sim.geometry import GRID_M
 from amslam_sim.simulator import Observation, SimConfig, Simulator, StepResult
 
 
@@ -87,10 +88,8 @@ class EpisodeSession:
         """ALFRED's goal conditions of the current task in the current state."""
         from amslam_sim import goals
 
-        task = self._require_task()
-        met, total = goals.goal_conditions(task.task_type, task.pddl, self.sim.scene,
-                                           self.sim.state.held_object)
-        return GoalStatus(met == total, met, total)
+        status = goals.evaluate(self.sim, self._require_task())
+        return GoalStatus(status.met == status.total, status.met, status.total)
 
     # -- oracle queries (ground truth: only oracle variants may use them) -------------------------
     def gt_subgoals(self) -> tuple[SubgoalSpec, ...]:
@@ -125,20 +124,16 @@ class EpisodeSession:
         from amslam_sim import expert
 
         task = self._require_task()
-        if not 0 <= subgoal_index < len(task.subgoals):
-            raise SessionError(f'subgoal index {subgoal_index} out of range '
-                               f'(0..{len(task.subgoals) - 1})')
-        if task.subgoals[subgoal_index].type != 'GotoLocation':
-            raise SessionError(f'subgoal {subgoal_index} is '
-                               f'{task.subgoals[subgoal_index].type}, not GotoLocation')
         if displacement_cells < 0:
             raise SessionError('displacement_cells must be >= 0')
         try:
-            route = expert.navigation_route(self.sim, task, subgoal_index,
-                                            displacement_cells=displacement_cells,
-                                            random_horizon=random_horizon,
-                                            rng=np.random.default_rng(seed))
+            plan = expert.navigation_to_subgoal(self.sim, task, subgoal_index,
+                                                displacement_cells=displacement_cells,
+                                                random_horizon=random_horizon, seed=seed)
         except SimError as error:
             raise SessionError(str(error)) from error
-        return ExpertRoute(tuple(route.actions), route.x, route.y, route.rotation_deg,
-                           route.horizon_deg)
+        if not plan.success or plan.goal is None:
+            raise SessionError(plan.message)
+        goal = plan.goal
+        return ExpertRoute(plan.actions, goal.i * GRID_M, goal.j * GRID_M, goal.rotation_deg,
+                           goal.horizon_deg)
