@@ -164,7 +164,8 @@ def test_oracle_services_answer_and_refuse(sim: Client) -> None:
     assert route.success and route.actions
     for action in route.actions:
         assert sim.step(action).success
-    target = subgoals.subgoals[1].target
+    first = subgoals.subgoals[1]
+    target = first.container or first.target  # contents of a closed receptacle are hidden
     masks = sim.node.create_client(GetObjectMask, '/sim/gt/object_mask')
     found = sim.call(masks, GetObjectMask.Request(object_type=target))
     assert found.success and found.area > 0 and found.mask.encoding == 'mono8'
