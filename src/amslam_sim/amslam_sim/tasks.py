@@ -39,17 +39,23 @@ from amslam_sim.vocabulary import TASK_TYPES
 
 TASKS_PER_SCENE: dict[str, int] = {'train': 8, 'valid_seen': 1, 'valid_unseen': 25,
                                    'test_unseen': 25}
-ROOM_TASK_TYPES: dict[str, tuple[str, ...]] = {
-    'kitchen': ('pick_and_place_simple', 'pick_two_obj_and_place',
-                'pick_clean_then_place_in_recep', 'pick_heat_then_place_in_recep',
-                'pick_cool_then_place_in_recep', 'pick_and_place_with_movable_recep'),
-    'living_room': ('pick_and_place_simple', 'pick_two_obj_and_place', 'look_at_obj_in_light',
-                    'pick_and_place_with_movable_recep'),
-    'bedroom': ('pick_and_place_simple', 'pick_two_obj_and_place', 'look_at_obj_in_light',
-                'pick_and_place_with_movable_recep'),
-    'bathroom': ('pick_and_place_simple', 'pick_two_obj_and_place',
-                 'pick_clean_then_place_in_recep'),
+_SIMPLE, _TWO, _LOOK = ('pick_and_place_simple', 'pick_two_obj_and_place',
+                        'look_at_obj_in_light')
+_CLEAN, _HEAT, _COOL = ('pick_clean_then_place_in_recep', 'pick_heat_then_place_in_recep',
+                        'pick_cool_then_place_in_recep')
+_MOVABLE = 'pick_and_place_with_movable_recep'
+# The type a task tries first cycles through these per room (heat and cool exist only in
+# kitchens, look_at only where there are lamps: the cycles even the split's type shares out to
+# heat / cool 10%, clean 15%, the others 17-19%).
+ROOM_TYPE_CYCLE: dict[str, tuple[str, ...]] = {
+    'kitchen': (_HEAT, _COOL, _HEAT, _COOL, _CLEAN, _MOVABLE, _HEAT, _COOL, _SIMPLE, _HEAT,
+                _COOL, _TWO),
+    'living_room': (_LOOK, _MOVABLE, _LOOK, _MOVABLE, _SIMPLE, _TWO),
+    'bedroom': (_LOOK, _MOVABLE, _LOOK, _MOVABLE, _SIMPLE, _TWO),
+    'bathroom': (_CLEAN, _SIMPLE, _CLEAN, _TWO),
 }
+ROOM_TASK_TYPES: dict[str, tuple[str, ...]] = {
+    room: tuple(dict.fromkeys(cycle)) for room, cycle in ROOM_TYPE_CYCLE.items()}
 MAX_ARRANGEMENTS = 6
 CACHE_SIZE = 512
 
@@ -75,10 +81,10 @@ def arrangement_seed(split: str, index: int, seed: int, attempt: int) -> int:
 
 
 def type_order(split: str, index: int, room_type: str, rng: np.random.Generator) -> list[str]:
-    """Task types to try: one cycling with the index first, the others in random order."""
-    types = list(ROOM_TASK_TYPES[room_type])
-    first = types[(index // len(ROOM_TYPES)) % len(types)]
-    rest = [t for t in types if t != first]
+    """Task types to try: the room's cycle at the index first, the others in random order."""
+    cycle = ROOM_TYPE_CYCLE[room_type]
+    first = cycle[(index // len(ROOM_TYPES)) % len(cycle)]
+    rest = [t for t in ROOM_TASK_TYPES[room_type] if t != first]
     return [first, *(rest[k] for k in rng.permutation(len(rest)))]
 
 
