@@ -88,7 +88,12 @@ class TaskSpec:
 
 @dataclass
 class EpisodeSpec:
-    """A fresh scene and the task to do in it (the scene is the caller's to mutate)."""
+    """A fresh scene and the task to do in it (the scene is the caller's to mutate).
+
+    ``extras`` are provider-specific; the procedural provider (:mod:`amslam_sim.tasks`) gives
+    ``plan`` (the expert's :class:`~amslam_sim.subgoals.PlanStep` list, to re-run it),
+    ``arrangement_seed``, ``scene_index`` and ``room_type``.
+    """
 
     scene: Scene
     task: TaskSpec

@@ -496,7 +496,7 @@ def interaction_pose(sim: Simulator, prims: list[Primitive], probe: PoseProbe | 
     return fallback
 
 
-def perturb(sim: Simulator, field: DistanceField, goal: Pose, displacement_cells: int,
+def perturb(field: DistanceField, goal: Pose, displacement_cells: int,
             random_horizon: bool, rng: np.random.Generator) -> Pose:
     """The Table 1 perturbations: the goal cell moved by a random offset in
     [-N, N]^2 (not 0; a reachable cell), and / or a random final horizon in {60, ..., -30}."""
@@ -538,7 +538,7 @@ def navigation_to_subgoal(sim: Simulator, task: TaskSpec, subgoal_index: int,
         return NavigationPlan(False, f'no interaction pose for {prims[0][0]} {prims[0][1]}')
     goal, (action, oid) = found
     rng = np.random.default_rng(seed)
-    final = perturb(sim, field, goal, displacement_cells, random_horizon, rng)
+    final = perturb(field, goal, displacement_cells, random_horizon, rng)
     actions = path_actions(field, sim.state.horizon_deg, final)
     return NavigationPlan(True, 'ok', tuple(actions), final, goal, action, oid)
 

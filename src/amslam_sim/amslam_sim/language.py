@@ -422,8 +422,11 @@ def goto_instruction(sp: Speaker, scene: Scene, ctx: SubgoalContext) -> str:
         text = _fill(sp.choose(GOTO_TURN_ONLY), route=_route_phrase(sp, steps), **values)
     elif sp.maybe(0.7):
         arrive = sp.choose(ARRIVE).replace('{T}', target)
-        text = _fill(sp.choose(GOTO_WITH_ROUTE), route=_route_phrase(sp, steps), arrive=arrive,
-                     **values)
+        route_text = _route_phrase(sp, steps)
+        template = sp.choose(GOTO_WITH_ROUTE)
+        if 'then' in route_text:
+            template = template.replace(', then ', ' and ')
+        text = _fill(template, route=route_text, arrive=arrive, **values)
     else:
         text = _fill(sp.choose(GOTO_PLAIN), **values)
     return _sentence(text)
