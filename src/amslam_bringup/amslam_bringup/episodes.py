@@ -173,7 +173,8 @@ def run_episode_command(args: argparse.Namespace) -> int:
             args.json.write_text(json.dumps(result, indent=2) + '\n')
         return 0
 
-    return run_graph(args, amslam_graph(chosen.overrides), body)
+    specs = amslam_graph(chosen.overrides, with_parser=args.subgoals == 'parser')
+    return run_graph(args, specs, body)
 
 
 def _finished(results_path: Path) -> set[tuple[str, int, int]]:
@@ -227,7 +228,8 @@ def run_eval_command(args: argparse.Namespace) -> int:
         print(format_table(summary), flush=True)
         return 0
 
-    return run_graph(args, amslam_graph(chosen.overrides), body)
+    specs = amslam_graph(chosen.overrides, with_parser=args.subgoals == 'parser')
+    return run_graph(args, specs, body)
 
 
 def _write_summary(out: Path, results_path: Path, chosen: Variant) -> dict[str, Any]:

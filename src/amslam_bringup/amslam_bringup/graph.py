@@ -9,14 +9,15 @@ from amslam_bringup.launcher import NodeSpec, ParameterValue
 Overrides = Mapping[str, Mapping[str, ParameterValue]]
 
 
-def amslam_graph(overrides: Overrides | None = None) -> list[NodeSpec]:
-    """The full graph; ``overrides`` maps a node name to extra ROS parameters."""
+def amslam_graph(overrides: Overrides | None = None, with_parser: bool = True) -> list[NodeSpec]:
+    """The graph; ``overrides`` maps a node name to extra ROS parameters. ``with_parser=False``
+    leaves out parser_node (variants whose subgoals come from the oracle do not call it)."""
     overrides = overrides or {}
 
     def params(name: str) -> dict[str, ParameterValue]:
         return dict(overrides.get(name, {}))
 
-    return [
+    specs = [
         NodeSpec('sim_node', 'amslam_sim', 'sim_node', params('sim_node'),
                  ready_services=('/sim/reset', '/sim/step')),
         NodeSpec('mapping_node', 'amslam_mapping', 'mapping_node', params('mapping_node'),
@@ -30,3 +31,4 @@ def amslam_graph(overrides: Overrides | None = None) -> list[NodeSpec]:
         NodeSpec('execution_node', 'amslam_interaction', 'execution_node',
                  params('execution_node'), ready_services=('/amslam/execution/run',)),
     ]
+    return [s for s in specs if with_parser or s.name != 'parser_node']

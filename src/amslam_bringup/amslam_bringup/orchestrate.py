@@ -18,6 +18,7 @@ from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
+from amslam_bringup.dds import use_loopback
 from amslam_bringup.graph import amslam_graph
 from amslam_bringup.launcher import GraphError, GraphLauncher, NodeSpec
 from amslam_bringup.runtime import Shutdown, install_signal_handlers, log, make_run_dir, probe_node
@@ -53,6 +54,7 @@ def run_graph(
     install_signal_handlers()
     domain = args.domain_id if args.domain_id is not None else random.randint(1, 200)
     run_dir = make_run_dir(args.run_root, args.command)
+    use_loopback(domain_id=domain)  # the orchestrator's own probe joins the graph's domain
     launcher = GraphLauncher(run_dir, domain_id=domain)
     log(f'run folder {run_dir}, ROS_DOMAIN_ID={domain}')
     try:
