@@ -142,3 +142,43 @@ def alive_or_log(process: Any, log_dir: Path, name: str) -> str:
 def services_up(peer: Peer, names: Sequence[str]) -> bool:
     known = {n for n, _ in peer.node.get_service_names_and_types()}
     return all(n in known for n in names)
+
+
+HEARTBEAT_WRITER = """    <data_writer profile_name="amslam_test_writer" is_default_profile="true">
+      <times>
+        <heartbeatPeriod><sec>0</sec><nanosec>50000000</nanosec></heartbeatPeriod>
+      </times>
+    </data_writer>
+"""
+
+
+@contextlib.contextmanager
+def fast_repair_profile(tmp_dir: Path) -> Iterator[None]:
+    """Child processes get the loopback profile with a 50 ms writer heartbeat.
+
+    With the shipped profile's default heartbeat (3 s), a sample lost in a burst (sim_node
+    sends about 2 MB of images per step) is repaired only seconds later, so a lock-step loop
+    stalls for ~3 s every few steps. Reported to the lead; no-op once the shipped profile sets
+    a heartbeat period. Still loopback only.
+    """
+    import os
+
+    from amslam_bringup.dds import loopback_profile
+
+    text = loopback_profile().read_text()
+    names = ('AMSLAM_DDS_PROFILE', 'FASTRTPS_DEFAULT_PROFILES_FILE',
+             'FASTDDS_DEFAULT_PROFILES_FILE')
+    saved = {n: os.environ.get(n) for n in names}
+    if 'heartbeatPeriod' not in text:
+        path = tmp_dir / 'fastdds_loopback_fast_repair.xml'
+        path.write_text(text.replace('  </profiles>', HEARTBEAT_WRITER + '  </profiles>'))
+        for n in names:  # every node's main() re-resolves the profile from AMSLAM_DDS_PROFILE
+            os.environ[n] = str(path)
+    try:
+        yield
+    finally:
+        for n, v in saved.items():
+            if v is None:
+                os.environ.pop(n, None)
+            else:
+                os.environ[n] = v

@@ -138,7 +138,7 @@ def test_frames_to_maps_match_the_pipeline_in_process(graph) -> None:
     assert not alive_or_log(process, logs, 'mapping_node')
     # the same frames through the pipeline in this process
     table = src.table()
-    ref = MappingPipeline(OracleLocalPredictor(table), OracleDetector(table))
+    ref = MappingPipeline(OracleLocalPredictor(table, fill_blind_rows=1), OracleDetector(table))
     src.sim.reset_layout('kitchen', 0)
     start = WorldPose(states[0].x, states[0].y, states[0].rotation)
     compared = 0

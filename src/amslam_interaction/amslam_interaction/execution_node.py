@@ -81,6 +81,11 @@ SERVICE = '/amslam/execution/run'
 SUBGOAL_SOURCES = ('oracle', 'parser')
 INTERACTION_POLICIES = ('oracle',)
 DISCOVERY_S = 2.0
+USED_SERVICES: dict[str, Any] = {
+    '/sim/step': Step, '/sim/gt/subgoals': GetSubgoals, '/sim/gt/object_mask': GetObjectMask,
+    '/sim/gt/expert_navigation': ExpertNavigation, '/amslam/plan_to_object': PlanToObject,
+    '/amslam/parse_instruction': ParseInstruction,
+}
 
 
 def _key(header: Any) -> int:
@@ -94,15 +99,21 @@ def robot_state(msg: AgentState) -> RobotState:
 
 
 class ServiceCaller:
-    """Blocking calls from the service thread: a client node spun by its own executor."""
+    """Blocking calls from the service thread: a client node spun by its own executor.
 
-    def __init__(self, owner: Node, timeout_s: float) -> None:
+    Every client is created up front: a client created just before its first call can be
+    answered before the server has matched its response reader, and that answer is lost.
+    """
+
+    def __init__(self, owner: Node, timeout_s: float, services: dict[str, Any]) -> None:
         self.node = rclpy.create_node(f'{owner.get_name()}_calls', context=owner.context,
                                       use_global_arguments=False)
         self.executor = SingleThreadedExecutor(context=owner.context)
         self.executor.add_node(self.node)
         self.timeout_s = timeout_s
         self.clients: dict[str, Any] = {}
+        for name, srv_type in services.items():
+            self.client(srv_type, name)
 
     def client(self, srv_type: Any, name: str) -> Any:
         if name not in self.clients:
@@ -204,7 +215,7 @@ class ExecutionNode(Node):
                                  callback_group=topics)
         self.create_subscription(SemanticMap, '/amslam/semantic_map', self._on_map, LATCHED_QOS,
                                  callback_group=topics)
-        self.calls = ServiceCaller(self, timeout_s)
+        self.calls = ServiceCaller(self, timeout_s, USED_SERVICES)
         self.masks = OracleMaskSource(self._fetch_mask)
         self.policy = OracleInteractionPolicy()
         self.create_service(Execute, SERVICE, self._on_execute,

@@ -36,7 +36,7 @@ LOCAL_ANCHOR = (LOCAL_DEPTH - 1, LOCAL_WIDTH // 2)
 MAX_FRAMES = 3
 """Frames per pose the predictor consumes (the zigzag gives 3 horizons)."""
 _COUNT_CACHE_SIZE = 8
-_Counts = tuple[np.ndarray, np.ndarray, np.ndarray]
+_Counts = tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]
 
 
 class LocalPredictor(ABC):
@@ -77,7 +77,14 @@ class OracleLocalPredictor(LocalPredictor):
     - large-type channel ``c`` = 1 where at least ``min_object_points`` pixels of instances whose
       type maps to ``c`` (``map_channel``, so ``SinkBasin`` -> ``Sink``) have their ground footprint
       (any height);
-    - everything else, including unobserved cells, is 0.
+    - everything else, including unobserved cells, is 0;
+    - with ``fill_blind_rows = k > 0``: the first ``k`` rows ahead of the agent are below the
+      view at horizons <= 45 (the lowest ray meets the floor about 0.4 m ahead). An unobserved
+      cell there (no point at all) takes the navigability of the cell just beyond it in the same
+      column: the rays to that cell passed over it without meeting an obstacle (free-space
+      carving). Off by default (strictly what the pixels show); mapping_node turns it on,
+      since otherwise the agent's neighbours are never navigable and nothing can plan a first
+      move.
 
     Args:
         id_table: instance id -> object type / objectId / (objectId, type); ids not in it are
@@ -88,7 +95,8 @@ class OracleLocalPredictor(LocalPredictor):
     def __init__(self, id_table: Mapping[int, IdTableEntry], camera: CameraModel | None = None,
                  floor_max_height_m: float = 0.1, obstacle_min_height_m: float = 0.1,
                  obstacle_max_height_m: float | None = None, min_floor_points: int = 1,
-                 min_object_points: int = 1, mark_agent_cell: bool = True) -> None:
+                 min_object_points: int = 1, mark_agent_cell: bool = True,
+                 fill_blind_rows: int = 0) -> None:
         self.camera = camera or CameraModel()
         self.floor_max_height_m = floor_max_height_m
         self.obstacle_min_height_m = obstacle_min_height_m
@@ -97,6 +105,9 @@ class OracleLocalPredictor(LocalPredictor):
         self.min_floor_points = min_floor_points
         self.min_object_points = min_object_points
         self.mark_agent_cell = mark_agent_cell
+        if not 0 <= fill_blind_rows < LOCAL_ANCHOR[0]:
+            raise ValueError(f'fill_blind_rows must be in [0, {LOCAL_ANCHOR[0] - 1}]')
+        self.fill_blind_rows = fill_blind_rows
         self._counts: OrderedDict[int, tuple[Frame, _Counts]] = OrderedDict()
         self.set_id_table(id_table)
 
@@ -118,19 +129,30 @@ class OracleLocalPredictor(LocalPredictor):
         floor = np.zeros(n_cells, dtype=np.int64)
         obstacle = np.zeros(n_cells, dtype=np.int64)
         objects = np.zeros((self.n_channels - 1) * n_cells, dtype=np.int64)
+        seen = np.zeros(n_cells, dtype=np.int64)
         for frame in frames:
-            f_floor, f_obstacle, f_objects = self._frame_counts(frame)
+            f_floor, f_obstacle, f_objects, f_seen = self._frame_counts(frame)
             floor += f_floor
             obstacle += f_obstacle
             objects += f_objects
+            seen += f_seen
         patch = np.zeros((self.n_channels, self.depth, self.width), dtype=np.float32)
         patch[:NAVIGABLE_CHANNEL] = (objects.reshape(-1, self.depth, self.width)
                                      >= self.min_object_points)
-        nav = (floor >= self.min_floor_points) & (obstacle == 0)
-        patch[NAVIGABLE_CHANNEL] = nav.reshape(self.depth, self.width)
+        nav = ((floor >= self.min_floor_points) & (obstacle == 0)).reshape(self.depth,
+                                                                         self.width)
+        self._fill_blind(nav, seen.reshape(self.depth, self.width) > 0)
+        patch[NAVIGABLE_CHANNEL] = nav
         if self.mark_agent_cell:
             patch[NAVIGABLE_CHANNEL, LOCAL_ANCHOR[0], LOCAL_ANCHOR[1]] = 1.0
         return patch
+
+    def _fill_blind(self, nav: np.ndarray, seen: np.ndarray) -> None:
+        """Unseen cells of the first ``fill_blind_rows`` rows ahead copy the cell beyond."""
+        for ahead in range(self.fill_blind_rows, 0, -1):
+            i = LOCAL_ANCHOR[0] - ahead
+            blind = ~seen[i]
+            nav[i, blind] = nav[i - 1, blind]
 
     def _frame_counts(self, frame: Frame) -> _Counts:
         """Per-cell point counts of one frame (floor, obstacle, objects), memoised per frame.
@@ -169,4 +191,5 @@ class OracleLocalPredictor(LocalPredictor):
         is_obj = ok & (chan >= 0)
         objects = np.bincount(chan[is_obj] * n_cells + cell[is_obj],
                               minlength=(self.n_channels - 1) * n_cells)
-        return floor, obstacle, objects
+        seen = np.bincount(cell[ok], minlength=n_cells)
+        return floor, obstacle, objects, seen

@@ -15,7 +15,10 @@ exploration policy's own actions (``/amslam/exploration/cmd`` with ``injected`` 
 paper masks injected steps); every other frame only moves the agent marker.
 
 Parameters: ``local_predictor`` (``oracle``), ``detector`` (``oracle``), ``small_object_tau``
-(0.8). The oracles read ground truth; sim_node must run with ``publish_ground_truth:=true``.
+(0.8), ``oracle_fill_blind_rows`` (1: the row right ahead of the agent, below the view at the
+zigzag's horizons, takes the navigability of the row beyond it where nothing was seen; see
+OracleLocalPredictor; 0 = strictly what the pixels show). The oracles read ground truth;
+sim_node must run with ``publish_ground_truth:=true``.
 """
 
 from __future__ import annotations
@@ -76,12 +79,13 @@ class MappingNode(Node):
         predictor = str(self.declare_parameter('local_predictor', ORACLE).value)
         detector = str(self.declare_parameter('detector', ORACLE).value)
         tau = float(self.declare_parameter('small_object_tau', 0.8).value)
+        fill = int(self.declare_parameter('oracle_fill_blind_rows', 1).value)
         for name, value in (('local_predictor', predictor), ('detector', detector)):
             if value != ORACLE:
                 raise ValueError(f"{name} '{value}' is not available (only 'oracle')")
         if not 0.0 <= tau <= 1.0:
             raise ValueError(f'small_object_tau must be in [0, 1], got {tau}')
-        self.predictor = OracleLocalPredictor({})
+        self.predictor = OracleLocalPredictor({}, fill_blind_rows=fill)
         self.detector = OracleDetector({})
         self.pipeline = MappingPipeline(self.predictor, self.detector, tau=tau)
         self.grouper = StampGrouper(FRAME_STREAMS)
@@ -98,7 +102,8 @@ class MappingNode(Node):
         self.create_service(Trigger, RESET_SERVICE, self._on_reset)
         self.get_logger().info(
             f'mapping_node ready: local_predictor={predictor} (ORACLE: ground-truth depth and '
-            f'instance ids), detector={detector} (ORACLE: ground-truth masks), tau={tau}')
+            f'instance ids, {fill} blind row(s) filled), detector={detector} (ORACLE: '
+            f'ground-truth masks), tau={tau}')
 
     # -- set-up ---------------------------------------------------------------------------------
     def _make_publishers(self) -> None:

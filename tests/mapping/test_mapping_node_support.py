@@ -222,3 +222,24 @@ def test_episode_start_rule() -> None:
     assert ep.to_map(WorldPose(3.0, 2.75, 180)) == (17, 18, 0)
     ep.reset()
     assert ep.start is None and ep.starts_episode(0) and not ep.starts_episode(1)
+
+
+def test_oracle_fill_blind_rows_on_simulator_frames() -> None:
+    from amslam_sim.simulator import Simulator
+
+    sim = Simulator()
+    sim.reset_layout('kitchen', 3)
+    table = {k: (v.object_id, v.object_type) for k, v in sim.instance_table().items()}
+    frames = []
+    for action in ('LookDown', 'LookUp', 'LookUp'):       # the zigzag's 45, 30, 15
+        sim.step(action)
+        obs = sim.observe()
+        frames.append(Frame(sim.state.horizon_deg, obs.rgb, obs.depth, obs.instance_ids))
+    plain = OracleLocalPredictor(table).predict(frames)[NAVIGABLE_CHANNEL]
+    filled = OracleLocalPredictor(table, fill_blind_rows=1).predict(frames)[NAVIGABLE_CHANNEL]
+    assert not plain[8].any()                  # the row 1 ahead is below the view
+    # ... and copies the row beyond it where nothing was seen (an obstacle seen there stays)
+    assert (filled[8] <= plain[7]).all() and filled[8, 3] == 1 and filled[8].sum() >= 3
+    assert np.array_equal(np.delete(filled, 8, axis=0), np.delete(plain, 8, axis=0))
+    with pytest.raises(ValueError):
+        OracleLocalPredictor(table, fill_blind_rows=9)
