@@ -9,10 +9,15 @@
 
   <exec_depend>rclpy</exec_depend>
   <exec_depend>amslam_msgs</exec_depend>
+  <exec_depend>amslam_sim</exec_depend>
+  <exec_depend>amslam_bringup</exec_depend>
+  <exec_depend>builtin_interfaces</exec_depend>
   <exec_depend>sensor_msgs</exec_depend>
   <exec_depend>nav_msgs</exec_depend>
   <exec_depend>std_msgs</exec_depend>
+  <exec_depend>std_srvs</exec_depend>
   <exec_depend>python3-numpy</exec_depend>
+  <exec_depend>python3-torch</exec_depend>
 
   <test_depend>python3-pytest</test_depend>
 

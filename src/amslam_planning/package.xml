@@ -9,6 +9,9 @@
 
   <exec_depend>rclpy</exec_depend>
   <exec_depend>amslam_msgs</exec_depend>
+  <exec_depend>amslam_sim</exec_depend>
+  <exec_depend>amslam_mapping</exec_depend>
+  <exec_depend>amslam_bringup</exec_depend>
   <exec_depend>nav_msgs</exec_depend>
   <exec_depend>python3-numpy</exec_depend>
 
