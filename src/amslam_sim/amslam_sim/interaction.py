@@ -211,7 +211,8 @@ def put_object(ctx: Context, recep: SceneObject, mask: np.ndarray | None = None)
     spot = find_placement(scene, recep, held.closed_bbox.size,
                           prefer=aim[:2] if aim else ctx.agent_xy,
                           prefer_z=aim[2] if aim else None,
-                          turn=not scene.children(held.object_id), ignore=held.object_id)
+                          turn=not scene.children(held.object_id), ignore=held.object_id,
+                          lie_down=True)
     if spot is None:
         return Outcome(False, f'no free space for {held.object_type} in/on {recep.object_id}',
                        recep.object_id)

@@ -37,9 +37,10 @@ class Placement:
         return self.x - sx / 2, self.y - sy / 2, self.x + sx / 2, self.y + sy / 2
 
 
-def orientations(size: Vec3, turn: bool = True) -> list[tuple[Vec3, bool]]:
-    """(size, must_fit_inside) options in the order they are tried (see the module docstring;
-    an object that stands on end may, last, lie flat with its longest side horizontal)."""
+def orientations(size: Vec3, turn: bool = True, lie_down: bool = False,
+                 ) -> list[tuple[Vec3, bool]]:
+    """(size, must_fit_inside) options in the order they are tried. ``lie_down``: an object
+    standing on end or edge (put upright before) may, last of all, lie flat again."""
     sx, sy, sz = size
     if not turn:
         return [((sx, sy, sz), True), ((sx, sy, sz), False)]
@@ -48,8 +49,8 @@ def orientations(size: Vec3, turn: bool = True) -> list[tuple[Vec3, bool]]:
     if c > sz + 1e-6:
         out += [((b, a, c), True), ((a, b, c), True)]
     out += [((sx, sy, sz), False), ((sy, sx, sz), False)]
-    if sz >= c - 1e-6 and c > 1.5 * b:  # long and on end (put upright before): last, flat
-        out += [((c, b, a), True), ((b, c, a), True)]
+    if lie_down and sz > 1.6 * a:
+        out += [((c, b, a), True), ((b, c, a), True), ((c, b, a), False), ((b, c, a), False)]
     return out
 
 
@@ -114,20 +115,20 @@ def find_placement(scene: Scene, receptacle: SceneObject, size: Vec3,
                    prefer: tuple[float, float] | None = None,
                    rng: np.random.Generator | None = None, turn: bool = True,
                    ignore: str | None = None, prefer_z: float | None = None,
-                   max_z: float | None = None) -> Placement | None:
+                   max_z: float | None = None, lie_down: bool = False) -> Placement | None:
     """A free spot for an object of ``size`` on the receptacle, or None.
 
     With ``rng`` the surface and spot are random; otherwise the first surface with room (the one
     just below ``prefer_z`` first, when given) and the spot on it nearest ``prefer`` (world x, y),
     or nearest the surface centre. ``max_z`` skips higher surfaces. ``turn=False``
-    keeps the orientation (objects holding others).
+    keeps the orientation (objects holding others); ``lie_down`` (see :func:`orientations`).
     """
     surfaces = [s for s in receptacle.surfaces if max_z is None or s.z <= max_z]
     if rng is not None:
         surfaces = [surfaces[k] for k in rng.permutation(len(surfaces))]
     elif prefer_z is not None:
         surfaces.sort(key=lambda s: (s.z > prefer_z + 0.05, abs(s.z - prefer_z)))
-    for osize, inside in orientations(size, turn):
+    for osize, inside in orientations(size, turn, lie_down):
         for surface in surfaces:
             if osize[2] > surface.clearance:
                 continue
