@@ -159,7 +159,7 @@ def fits(scene: Scene, receptacle_id: str, sizes: list[Vec3], turn: bool = True)
     probe = scene.copy()
     recep = probe.get(receptacle_id)
     for k, size in enumerate(sizes):
-        spot = find_placement(probe, recep, size, turn=turn)
+        spot = find_placement(probe, recep, size, turn=turn, lie_down=True)
         if spot is None:
             return False
         x0, y0, x1, y1 = spot.footprint

@@ -107,10 +107,10 @@ class SamplingStats:
     tasks: int = 0
     failures: list[str] = field(default_factory=list)
 
-    def as_dict(self) -> dict[str, float | int]:
+    def as_dict(self) -> dict[str, object]:
         return {'candidates': self.candidates, 'expert_solved': self.solved,
                 'expert_solve_rate': self.solved / max(self.candidates, 1),
-                'tasks_generated': self.tasks}
+                'tasks_generated': self.tasks, 'expert_failures': self.failures[:10]}
 
 
 def apply_changes(scene: Scene, draft: TaskDraft) -> Scene:
@@ -211,7 +211,7 @@ class ProceduralTasks:
             'plan': list(got.plan), 'arrangement_seed': got.arrangement_seed,
             'scene_index': scene_of(split, index)[0], 'room_type': got.scene.room_type})
 
-    def sampling_stats(self, split: str) -> dict[str, float | int]:
+    def sampling_stats(self, split: str) -> dict[str, object]:
         """How many sampled candidates the expert solved (in this process so far)."""
         return self._stats.get(split, SamplingStats()).as_dict()
 
