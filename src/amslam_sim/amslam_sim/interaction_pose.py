@@ -19,8 +19,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from amslam_sim.drawlist import pack
-from amslam_sim.geometry import GRID_M
-from amslam_sim.interaction import in_sweep
+from amslam_sim.geometry import GRID_M, heading
+from amslam_sim.interaction import in_sweep, sweep_rect
 from amslam_sim.pathfinding import DistanceField
 from amslam_sim.render import CameraConfig, CameraPose, PackedScene, Renderer
 from amslam_sim.scene import Pose, Scene, SceneObject
@@ -97,6 +97,22 @@ def _frustum_mask(lo: np.ndarray, hi: np.ndarray, x: np.ndarray, y: np.ndarray, 
     return ok[:, None] & vis
 
 
+def _in_front(obj: SceneObject, scene: Scene, x: np.ndarray, y: np.ndarray) -> np.ndarray:
+    """bool [K]: positions beyond the front face of an object with a door (all True when it
+    has none)."""
+    if sweep_rect(obj, scene) is None:
+        return np.ones(len(x), dtype=bool)
+    b = obj.closed_bbox
+    nx, ny = heading(obj.facing_deg)
+    if nx > 0:
+        return x > b.hi[0]
+    if nx < 0:
+        return x < b.lo[0]
+    if ny > 0:
+        return y > b.hi[1]
+    return y < b.lo[1]
+
+
 def candidates(scene: Scene, obj: SceneObject, field: DistanceField, horizon_deg: int,
                eye_m: float, reach_m: float, check_sweep: bool) -> list[Candidate]:
     """Geometrically plausible interaction states, cheapest first (ties: the horizon closest
@@ -115,6 +131,9 @@ def candidates(scene: Scene, obj: SceneObject, field: DistanceField, horizon_deg
     if check_sweep:
         keep &= np.array([not in_sweep(obj, (float(a), float(c)), scene)
                           for a, c in zip(x, y, strict=True)])
+        front = keep & _in_front(obj, scene, x, y)
+        if front.any():  # a door is opened from in front of it
+            keep = front
     cells, i, j, x, y = cells[keep], i[keep], j[keep], x[keep], y[keep]
     c = b.centre
     ideal = np.degrees(np.arctan2(eye_m - c[2], np.maximum(np.hypot(c[0] - x, c[1] - y), 1e-3)))
@@ -158,7 +177,7 @@ class PoseProbe:
 
 def visible_poses(scene: Scene, probe: PoseProbe, obj: SceneObject, field: DistanceField,
                   horizon_deg: int, reach_m: float, check_sweep: bool,
-                  exclude: set[Pose] | None = None, max_renders: int = 150,
+                  exclude: set[Pose] | None = None, max_renders: int = 400,
                   min_pixels: int = 1) -> Iterator[Candidate]:
     """Candidates from which the probe sees the object, cheapest first."""
     if not probe.drawn(scene, obj):

@@ -205,16 +205,20 @@ class Visibility:
 
     def _check(self, object_id: str) -> bool:
         scene = self.scene.copy()
-        obj = scene.get(object_id)
         far = Context(scene, None, (-1e3, -1e3), None, self.reach)  # type: ignore[arg-type]
-        for anc in scene.ancestors(object_id):
+        for anc in reversed(scene.ancestors(object_id)):  # outermost first
             if anc.kind.openable and not anc.is_open:
+                if not self._seen(scene, anc):  # it must be opened from somewhere
+                    return False
                 open_object(far, anc)
+        return self._seen(scene, scene.get(object_id))
+
+    def _seen(self, scene: Scene, obj: SceneObject) -> bool:
         s = scene.agent_start
         field = distances(navigation.navigable(scene), scene.origin,
                           (s.i, s.j, s.rotation_deg))
         cand = next(iter(visible_poses(scene, self.probe, obj, field, s.horizon_deg,
-                                       self.reach, obj.kind.openable, max_renders=60)), None)
+                                       self.reach, obj.kind.openable, max_renders=120)), None)
         return cand is not None
 
 
