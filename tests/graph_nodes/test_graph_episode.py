@@ -70,16 +70,25 @@ def reset(peer: Peer) -> Any:
 
 
 def test_episode_explore_execute_evaluate(graph) -> None:
-    from amslam_msgs.msg import SemanticMap
+    from amslam_msgs.msg import ExplorationCommand, SemanticMap
     from amslam_msgs.srv import Evaluate, Execute, Explore
 
     peer, procs = graph
     maps = peer.recorder(SemanticMap, '/amslam/semantic_map', latched=True)
-    task = reset(peer)
-    t0 = time.monotonic()
-    explored = peer.call(Explore, '/amslam/exploration/run', Explore.Request(task=task), 120)
-    t_explore = time.monotonic() - t0
-    assert explored.success, explored.message
+    commands = peer.recorder(ExplorationCommand, '/amslam/exploration/cmd')
+    runs = []
+    for _ in range(2):  # the same seed twice: the same exploration, command for command
+        task = reset(peer)
+        del commands[:]
+        t0 = time.monotonic()
+        explored = peer.call(Explore, '/amslam/exploration/run', Explore.Request(task=task),
+                             120)
+        t_explore = time.monotonic() - t0
+        assert explored.success, explored.message
+        n = explored.steps
+        wait_for(lambda n=n: len(commands) >= n, 10, 'the commands')
+        runs.append(([(c.action, c.injected) for c in commands], explored.coverage))
+    assert runs[0] == runs[1]
     assert explored.steps == EXPLORE_STEPS and explored.stop_reason == 'budget'
     assert explored.coverage >= 2
     t0 = time.monotonic()

@@ -128,7 +128,9 @@ def test_frames_to_maps_match_the_pipeline_in_process(graph) -> None:
     states = [src.reset()]
     plan = [('LookDown', 1, True), ('LookUp', 2, True), ('LookUp', 3, True),
             ('RotateRight', 4, False), ('LookDown', 5, True), ('LookDown', 6, True),
-            ('MoveAhead', 7, False), ('LookUp', 7, None)]   # the last: a /sim/step-like frame
+            ('MoveAhead', 7, False), ('LookUp', 7, None),   # a /sim/step frame after seq 7
+            ('RotateLeft', 8, None)]  # a /sim/step frame after a Stop (seq 8): not a policy step
+    src.pub_cmd.publish(src.ExplorationCommand(seq=8, action='Stop', injected=False))
     for action, seq, injected in plan:
         states.append(src.step(action, seq, injected))
     last = states[-1].header.stamp
@@ -160,7 +162,7 @@ def test_frames_to_maps_match_the_pipeline_in_process(graph) -> None:
             assert np.array_equal(got.confidences, ref.current_map().confidences)
     assert compared >= 1  # the last one at least
     explored, pose = explored_from_msg(_with_stamp(rec['explored'], last))
-    assert pose == (18, 19, 90)           # one MoveAhead after a RotateRight: to the right
+    assert pose == (18, 19, 0)            # MoveAhead after RotateRight (to the right), RotateLeft
     assert np.array_equal(explored.allocentric(), ref.explored.allocentric())
     grid = np.array(_with_stamp(rec['grid'], last).data, dtype=np.int8).reshape(37, 37)[::-1]
     assert (grid == -1).sum() > 37 * 37 // 2             # most of the map is still unknown

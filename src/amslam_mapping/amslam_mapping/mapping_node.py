@@ -94,7 +94,7 @@ class MappingNode(Node):
         self._waiting: list[StampGroup] = []
         self.episode = EpisodeStart()
         self._start_key = -1
-        self._policy_seq: dict[int, bool] = {}
+        self._commands: dict[int, tuple[str, bool]] = {}
         self._seq_used: set[int] = set()
         self._warned: set[str] = set()
         self._make_publishers()
@@ -149,14 +149,14 @@ class MappingNode(Node):
         self._drain()
 
     def _on_command(self, msg: ExplorationCommand) -> None:
-        self._policy_seq[int(msg.seq)] = not msg.injected
+        self._commands[int(msg.seq)] = (msg.action, not msg.injected)
 
     def _on_reset(self, _: Trigger.Request, response: Trigger.Response) -> Trigger.Response:
         self.pipeline.reset()
         self.grouper.clear()
         self._waiting.clear()
         self.episode.reset()
-        self._policy_seq.clear()
+        self._commands.clear()
         self._seq_used.clear()
         response.success = True
         response.message = 'map cleared; the next agent state with step_count 0 starts the map'
@@ -230,14 +230,19 @@ class MappingNode(Node):
         return Frame(int(state.horizon), rgb, depth, ids)
 
     def _marks_explored(self, state: AgentState) -> bool:
-        """The episode's first frame, and the first frame of a policy (not injected) command."""
+        """The episode's first frame, and the frame answering a policy (not injected) command.
+
+        /sim/step frames carry the last command's seq again: only the first frame with a seq,
+        and only if it did that command's action, answers it (a Stop gets no frame at all).
+        """
         if state.step_count == 0:
             return True
         seq = int(state.command_seq)
         if seq <= 0 or seq in self._seq_used:
-            return False  # /sim/step frames carry the last command's seq again
+            return False
         self._seq_used.add(seq)
-        return self._policy_seq.get(seq, False)
+        action, by_policy = self._commands.get(seq, ('', False))
+        return by_policy and action == state.last_action
 
     def _publish(self, stamp: Any) -> None:
         current = self.pipeline.current_map()
