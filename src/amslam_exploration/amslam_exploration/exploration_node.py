@@ -203,7 +203,8 @@ class ExplorationNode(Node):
             return m, e
 
         map_msg, explored_msg = self._wait(ready, f'map of step {state.step_count} (is '
-                                           'mapping_node running?)')
+                                           'mapping_node running, and sim_node publishing '
+                                           'ground truth for its oracle?)')
         explored, _ = explored_from_msg(explored_msg)
         return semantic_map_from_msg(map_msg).navigable(), explored
 

@@ -97,6 +97,7 @@ class MappingNode(Node):
         self._commands: dict[int, tuple[str, bool]] = {}
         self._seq_used: set[int] = set()
         self._warned: set[str] = set()
+        self._arrived: dict[str, int] = {}
         self._make_publishers()
         self._make_subscriptions()
         self.create_service(Trigger, RESET_SERVICE, self._on_reset)
@@ -128,6 +129,12 @@ class MappingNode(Node):
     # -- callbacks ------------------------------------------------------------------------------
     def _collector(self, stream: str) -> Any:
         def on_message(msg: Any) -> None:
+            self._arrived[stream] = self._arrived.get(stream, 0) + 1
+            if stream == 'state' and self._arrived['state'] >= 2 and not (
+                    self._arrived.get('depth') and self._arrived.get('ids')):
+                self._warn_once('no-gt', 'agent states arrive but no /sim/gt/depth or '
+                                '/sim/gt/instance_ids: the ORACLE predictor needs sim_node '
+                                'with publish_ground_truth:=true; no map is made until then')
             result = self.grouper.add(stream, _key(msg.header), msg)
             for stamp in result.dropped:
                 self._warn_once('dropped', f'frame {stamp} never became complete (got only '
