@@ -3,7 +3,10 @@
   amslam's default Fast DDS profile: every socket on 127.0.0.1, discovery by unicast to loopback
   peers only (no multicast, no external interface). Used by orchestrate.py, the ros2 command, every
   node's main(), the tests and the benchmarks unless AMSLAM_DDS_PROFILE says otherwise
-  (see README, "Networking").
+  (see README, "Networking"). User data goes through shared memory where both ends are on this
+  host (SHM locators are announced because no UDP default unicast list overrides them), else
+  UDP on 127.0.0.1. Writers send heartbeats every 50 ms so a lost fragment of a large sample
+  is repaired at once instead of after Fast DDS's default 3 s.
 -->
 <dds xmlns="http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles">
   <profiles>
@@ -16,6 +19,8 @@
         </interfaceWhiteList>
         <!-- Unicast discovery reaches participants 0..N-1 of the domain on this host. -->
         <maxInitialPeersRange>32</maxInitialPeersRange>
+        <sendBufferSize>8388608</sendBufferSize>
+        <receiveBufferSize>8388608</receiveBufferSize>
       </transport_descriptor>
       <transport_descriptor>
         <transport_id>amslam_shm</transport_id>
@@ -30,9 +35,6 @@
           <transport_id>amslam_shm</transport_id>
           <transport_id>amslam_udp_loopback</transport_id>
         </userTransports>
-        <defaultUnicastLocatorList>
-          <locator><udpv4><address>127.0.0.1</address></udpv4></locator>
-        </defaultUnicastLocatorList>
         <builtin>
           <!-- Without a discovery daemon every ros2 command is a new participant: announce
                often so that peers answer it within a fraction of a second. -->
@@ -53,5 +55,10 @@
         </builtin>
       </rtps>
     </participant>
+    <data_writer profile_name="amslam_writer" is_default_profile="true">
+      <times>
+        <heartbeatPeriod><sec>0</sec><nanosec>50000000</nanosec></heartbeatPeriod>
+      </times>
+    </data_writer>
   </profiles>
 </dds>
