@@ -3,6 +3,7 @@ project(amslam_msgs)
 
 find_package(ament_cmake REQUIRED)
 find_package(rosidl_default_generators REQUIRED)
+find_package(builtin_interfaces REQUIRED)
 find_package(std_msgs REQUIRED)
 find_package(sensor_msgs REQUIRED)
 find_package(nav_msgs REQUIRED)
@@ -15,7 +16,7 @@ list(SORT _interfaces)
 
 rosidl_generate_interfaces(${PROJECT_NAME}
   ${_interfaces}
-  DEPENDENCIES std_msgs sensor_msgs nav_msgs geometry_msgs
+  DEPENDENCIES builtin_interfaces std_msgs sensor_msgs nav_msgs geometry_msgs
 )
 
 ament_export_dependencies(rosidl_default_runtime)

@@ -19,7 +19,9 @@ class Variant:
     parts: dict[str, str] = field(default_factory=dict)
 
 
-_ORACLE_PERCEPTION = {'mapping_node': {'local_predictor': 'oracle', 'detector': 'oracle'}}
+# Oracle perception reads the simulator's ground-truth depth and instance ids.
+_ORACLE_PERCEPTION = {'mapping_node': {'local_predictor': 'oracle', 'detector': 'oracle'},
+                      'sim_node': {'publish_ground_truth': True}}
 _ORACLE_EXPLORE_PARTS = {
     'perception': 'oracle (ground-truth depth and instance ids)',
     'exploration': 'random (paper appendix, Ablation I)',

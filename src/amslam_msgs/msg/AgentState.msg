@@ -14,4 +14,5 @@ bool episode_done               # step or failure limit reached
 string last_action              # the action that produced this state
 bool last_action_success
 string last_message             # why it failed, or a short note
-uint64 command_seq              # sequence number of the command that produced it (0: reset)
+uint64 command_seq              # seq of the exploration command that produced it; 0 after a
+                                # reset or a /sim/step call

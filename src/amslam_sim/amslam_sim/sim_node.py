@@ -65,6 +65,7 @@ class SimNode(Node):
         height = self.declare_parameter('image_height', 300).value
         self.publish_gt = bool(self.declare_parameter('publish_ground_truth', False).value)
         self.oracle = bool(self.declare_parameter('oracle_services', True).value)
+        self.publish_topdown = bool(self.declare_parameter('publish_topdown', False).value)
         self.session = EpisodeSession(SimConfig(width=int(width), height=int(height)))
         self._last_stamp_ns = 0
         self._last_seq = 0
@@ -93,7 +94,8 @@ class SimNode(Node):
             self.pub_ids = self.create_publisher(Image, '/sim/gt/instance_ids', STEP_QOS)
             self.pub_table = self.create_publisher(InstanceTable, '/sim/gt/instance_table',
                                                    LATCHED_QOS)
-            self.pub_topdown = self.create_publisher(Image, '/sim/gt/topdown', STEP_QOS)
+            if self.publish_topdown:
+                self.pub_topdown = self.create_publisher(Image, '/sim/gt/topdown', STEP_QOS)
 
     # -- services -------------------------------------------------------------------------------
     def on_reset(self, request: Reset.Request, response: Reset.Response) -> Reset.Response:
@@ -107,13 +109,11 @@ class SimNode(Node):
         response.message = f'{task.scene_id}: {task.task_type}'
         response.task = task_msg(task)
         self.pub_task.publish(response.task)
-        if self.publish_gt:
-            self._publish_instance_table()
         self._publish_frame('Reset', True, response.message, 0)
         return response
 
     def on_step(self, request: Step.Request, response: Step.Response) -> Step.Response:
-        ok, message, state = self._execute(request.action, request.mask, seq=self._last_seq)
+        ok, message, state = self._execute(request.action, request.mask, seq=0)
         response.success, response.message = ok, message
         if state is not None:
             response.state = state
@@ -171,7 +171,8 @@ class SimNode(Node):
         response.success = True
         response.subgoals = [Subgoal(index=s.index, type=s.type, target=s.target,
                                      container=s.container, receptacle=s.receptacle,
-                                     instruction=s.instruction, source='oracle')
+                                     object_ids=list(s.object_ids), instruction=s.instruction,
+                                     source='oracle')
                              for s in subgoals]
         return response
 
@@ -211,9 +212,11 @@ class SimNode(Node):
         obs = self.session.observe()
         state = self.session.sim.state
         if self.publish_gt:
+            self._publish_instance_table(stamp)
             self._publish_image(self.pub_depth, obs.depth, '32FC1', stamp)
             self._publish_image(self.pub_ids, obs.instance_ids, '32SC1', stamp)
-            self._publish_image(self.pub_topdown, self.session.sim.topdown(), 'rgb8', stamp)
+            if self.publish_topdown:
+                self._publish_image(self.pub_topdown, self.session.sim.topdown(), 'rgb8', stamp)
         self._publish_image(self.pub_image, obs.rgb, 'rgb8', stamp)
         self.pub_info.publish(self._camera_info(stamp))
         self.pub_odom.publish(self._odometry(state, stamp))
@@ -227,12 +230,13 @@ class SimNode(Node):
         msg.header.stamp, msg.header.frame_id = stamp, 'camera'
         publisher.publish(msg)
 
-    def _publish_instance_table(self) -> None:
+    def _publish_instance_table(self, stamp: Any) -> None:
+        """The id table of this step (slicing adds instances), latched, with the step's stamp."""
         table = self.session.sim.instance_table()
         ids = sorted(table)
         msg = InstanceTable(ids=ids, object_ids=[table[i].object_id for i in ids],
                             object_types=[table[i].object_type for i in ids])
-        msg.header.stamp = self.get_clock().now().to_msg()
+        msg.header.stamp = stamp
         self.pub_table.publish(msg)
 
     def _camera_info(self, stamp: Any) -> CameraInfo:
