@@ -132,6 +132,7 @@ class Executor:
         self.probe = probe or PoseProbe(sim.config.camera)
         self.records: list[Recorded] = []
         self.stats = {'pose_tries': 0, 'undone_actions': 0, 'replans': 0}
+        self.visible_puts = False
 
     @property
     def reach(self) -> float:
@@ -157,6 +158,8 @@ class Executor:
                 return False
             if result.success and action == 'PutObject' and held is not None:
                 at = sim.scene.get(held).bbox.centre  # where the put object now stands
+                if self.visible_puts and not sim.object_mask(held).any():
+                    return False  # it landed out of sight: the caller undoes it
         if result.success:
             self.records.append(Recorded(action, object_id, label, pose, *note, at=at))
         return result.success
@@ -188,7 +191,21 @@ class Executor:
     def act(self, action: str, object_id: str, nav_label: tuple[str, int],
             act_label: tuple[str, int]) -> bool:
         """Do one interaction action on an object, going to an interaction pose first if
-        needed. On failure the simulator is left as it was before the call."""
+        needed. A PutObject is first tried where the put object stays in view (so that it can
+        be seen and taken again), then anywhere. On failure the simulator is left as it was
+        before the call."""
+        passes = (True, False) if action == 'PutObject' else (False,)
+        for visible in passes:
+            self.visible_puts = visible
+            try:
+                if self._act(action, object_id, nav_label, act_label):
+                    return True
+            finally:
+                self.visible_puts = False
+        return False
+
+    def _act(self, action: str, object_id: str, nav_label: tuple[str, int],
+             act_label: tuple[str, int]) -> bool:
         sim = self.sim
         obj = sim.scene.get(object_id)
         openable = action in ('OpenObject', 'CloseObject')

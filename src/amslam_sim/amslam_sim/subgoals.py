@@ -18,7 +18,9 @@ Goto O) and pick a slice (Pickup piece of O), then go on as above.
 Subgoal level (:func:`primitives`, from the state when the subgoal starts)::
 
     Pickup X    [Open C] Pickup X [Close C]       C: the closed openable that hides X
-    Put X R     [Open R] Put R [Close R]          R openable: ALFRED closes it again
+    Put X R     [Open C] [Open R] Put R [Close R] [Close C]
+                                              R openable: ALFRED closes it again; C: the
+                                              closed openable that hides R
     Heat X      Open MW, Put MW, Close MW, ToggleOn MW, ToggleOff MW, Open MW, Pickup X, Close MW
     Cool X      Open F, Put F, Close F, Open F, Pickup X, Close F
     Clean X     Put SinkBasin, ToggleOn Faucet, ToggleOff Faucet, Pickup X
@@ -86,10 +88,11 @@ def primitives(step: PlanStep, scene: Scene, obj_id: str) -> list[Primitive]:
         return [('ToggleObjectOn', obj_id)]
     if t == 'PutObject':
         recep = scene.get(step.recep)
+        core: list[Primitive] = [('PutObject', recep.object_id)]
         if recep.kind.openable:
             first = [] if recep.is_open else [('OpenObject', recep.object_id)]
-            return [*first, ('PutObject', recep.object_id), ('CloseObject', recep.object_id)]
-        return _wrap_open(scene, recep, [('PutObject', recep.object_id)])
+            core = [*first, *core, ('CloseObject', recep.object_id)]
+        return _wrap_open(scene, recep, core)
     if t == 'HeatObject':
         mw = scene.get(step.recep)
         first = [] if mw.is_open else [('OpenObject', mw.object_id)]
