@@ -25,7 +25,7 @@ from typing import Any
 
 import numpy as np
 
-from amslam_bringup.dds import use_loopback
+from amslam_common.dds import use_loopback
 
 SIZE = 300
 
@@ -102,7 +102,7 @@ def _stamp(msg: Any, phase: str) -> None:
 
 
 def conversion_cost(repeats: int = 300) -> dict[str, float]:
-    from amslam_bringup.conversions import from_image_msg, to_image_msg
+    from amslam_common.conversions import from_image_msg, to_image_msg
 
     frame = np.random.default_rng(0).integers(0, 256, (SIZE, SIZE, 3), dtype=np.uint8)
     start = time.perf_counter()
@@ -155,8 +155,8 @@ def _measure(args: argparse.Namespace) -> dict[str, Any]:
     from sensor_msgs.msg import Image
     from std_msgs.msg import String
 
-    from amslam_bringup.calls import call
-    from amslam_bringup.conversions import to_image_msg
+    from amslam_common.calls import call
+    from amslam_common.conversions import to_image_msg
     from amslam_msgs.srv import Step
 
     rclpy.init()

@@ -8,7 +8,7 @@ from __future__ import annotations
 import os
 import random
 
-from amslam_bringup.dds import use_loopback
+from amslam_common.dds import use_loopback
 
 _DOMAIN = int(os.environ.get('AMSLAM_TEST_DOMAIN_ID', random.SystemRandom().randint(1, 200)))
 use_loopback(domain_id=_DOMAIN)

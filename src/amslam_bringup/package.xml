@@ -8,6 +8,7 @@
   <license>Apache-2.0</license>
 
   <exec_depend>rclpy</exec_depend>
+  <exec_depend>amslam_common</exec_depend>
   <exec_depend>amslam_msgs</exec_depend>
   <exec_depend>amslam_sim</exec_depend>
   <exec_depend>amslam_mapping</exec_depend>

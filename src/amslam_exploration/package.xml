@@ -11,7 +11,7 @@
   <exec_depend>amslam_msgs</exec_depend>
   <exec_depend>amslam_mapping</exec_depend>
   <exec_depend>amslam_planning</exec_depend>
-  <exec_depend>amslam_bringup</exec_depend>
+  <exec_depend>amslam_common</exec_depend>
   <exec_depend>std_msgs</exec_depend>
   <exec_depend>python3-numpy</exec_depend>
 

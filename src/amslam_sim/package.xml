@@ -9,7 +9,7 @@
 
   <exec_depend>rclpy</exec_depend>
   <exec_depend>amslam_msgs</exec_depend>
-  <exec_depend>amslam_bringup</exec_depend>
+  <exec_depend>amslam_common</exec_depend>
   <exec_depend>sensor_msgs</exec_depend>
   <exec_depend>nav_msgs</exec_depend>
   <exec_depend>geometry_msgs</exec_depend>

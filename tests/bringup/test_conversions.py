@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from amslam_bringup.conversions import (
+from amslam_common.conversions import (
     ImageFormatError,
     from_image_msg,
     mask_from_msg,

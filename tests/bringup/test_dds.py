@@ -6,7 +6,7 @@ from pathlib import Path
 
 import pytest
 
-from amslam_bringup.dds import PROFILE_ENV, chosen_profile, loopback_profile, use_loopback
+from amslam_common.dds import PROFILE_ENV, chosen_profile, loopback_profile, use_loopback
 
 
 def test_default_is_the_loopback_profile() -> None:

@@ -19,7 +19,7 @@ pytestmark = pytest.mark.graph
 
 RECEIVER = '''
 import hashlib, sys
-from amslam_bringup.dds import use_loopback
+from amslam_common.dds import use_loopback
 use_loopback()
 import rclpy
 from rclpy.qos import QoSProfile, ReliabilityPolicy

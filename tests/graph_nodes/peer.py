@@ -163,7 +163,7 @@ def fast_repair_profile(tmp_dir: Path) -> Iterator[None]:
     """
     import os
 
-    from amslam_bringup.dds import loopback_profile
+    from amslam_common.dds import loopback_profile
 
     text = loopback_profile().read_text()
     names = ('AMSLAM_DDS_PROFILE', 'FASTRTPS_DEFAULT_PROFILES_FILE',

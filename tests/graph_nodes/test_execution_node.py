@@ -103,7 +103,7 @@ class FakeGraph:
         return response
 
     def on_mask(self, request: Any, response: Any) -> Any:
-        from amslam_bringup.conversions import to_image_msg
+        from amslam_common.conversions import to_image_msg
 
         area = APPLE_AREA.get(self.horizon, 0) if request.object_type == 'Apple' else 0
         if not area:

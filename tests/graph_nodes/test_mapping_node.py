@@ -60,7 +60,7 @@ class FrameSource:
         return self.publish_frame(action, result.success, seq)
 
     def publish_frame(self, action: str, success: bool, seq: int, rgb: Any = None) -> Any:
-        from amslam_bringup.conversions import to_image_msg
+        from amslam_common.conversions import to_image_msg
 
         stamp = self.stamp()
         obs = self.sim.observe()

@@ -45,7 +45,7 @@ class Client:
         self.node.create_subscription(Task, '/amslam/task', self.tasks.append, latched)
 
     def call(self, client: Any, request: Any) -> Any:
-        from amslam_bringup.calls import call, wait_for_service
+        from amslam_common.calls import call, wait_for_service
 
         assert wait_for_service(self.executor, client, 60.0), client.srv_name
         return call(self.executor, client, request, 60.0)
@@ -64,7 +64,7 @@ class Client:
     def step(self, action: str, mask: Any = None) -> Any:
         from sensor_msgs.msg import Image
 
-        from amslam_bringup.conversions import to_image_msg
+        from amslam_common.conversions import to_image_msg
 
         request = self.Step.Request(action=action, mask=Image() if mask is None
                                     else (mask if isinstance(mask, Image) else to_image_msg(mask)))

@@ -9,7 +9,7 @@ import argparse
 
 import numpy as np
 
-from amslam_bringup.dds import use_loopback
+from amslam_common.dds import use_loopback
 
 
 def known_image(seed: int, height: int = 300, width: int = 300) -> np.ndarray:
@@ -27,7 +27,7 @@ def main() -> None:
     from sensor_msgs.msg import Image
     from std_srvs.srv import SetBool
 
-    from amslam_bringup.conversions import to_image_msg
+    from amslam_common.conversions import to_image_msg
     from amslam_msgs.msg import AgentState
 
     rclpy.init()

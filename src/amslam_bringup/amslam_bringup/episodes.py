@@ -11,12 +11,12 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from amslam_bringup.calls import ServiceTimeoutError, call, wait_for_service
 from amslam_bringup.graph import amslam_graph
 from amslam_bringup.launcher import GraphError, GraphLauncher
 from amslam_bringup.report import format_episode_line, format_table, summarise_results
 from amslam_bringup.runtime import log
 from amslam_bringup.variants import DEFAULT_VARIANT, VARIANTS, Variant, variant
+from amslam_common.calls import ServiceTimeoutError, call, wait_for_service
 from amslam_sim.progress import Progress
 
 CommonArgs = Callable[[argparse.ArgumentParser], None]

@@ -23,7 +23,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, TextIO
 
-from amslam_bringup.dds import child_environment
+from amslam_common.dds import child_environment
 
 ParameterValue = bool | int | float | str | list[str] | list[int] | list[float]
 _PR_SET_PDEATHSIG = 1

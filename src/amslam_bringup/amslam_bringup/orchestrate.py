@@ -18,10 +18,10 @@ from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
-from amslam_bringup.dds import use_loopback
 from amslam_bringup.graph import amslam_graph
 from amslam_bringup.launcher import GraphError, GraphLauncher, NodeSpec
 from amslam_bringup.runtime import Shutdown, install_signal_handlers, log, make_run_dir, probe_node
+from amslam_common.dds import use_loopback
 
 
 def _common(parser: argparse.ArgumentParser) -> None:

@@ -10,7 +10,7 @@ from typing import Any
 import cv2
 import numpy as np
 
-from amslam_bringup.conversions import from_image_msg
+from amslam_common.conversions import from_image_msg
 
 CELL_PX = 16
 

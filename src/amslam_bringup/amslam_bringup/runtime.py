@@ -12,7 +12,7 @@ from pathlib import Path
 from types import FrameType
 from typing import Any
 
-from amslam_bringup.dds import use_loopback
+from amslam_common.dds import use_loopback
 
 
 class Shutdown(BaseException):

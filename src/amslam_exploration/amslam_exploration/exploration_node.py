@@ -35,7 +35,7 @@ from rclpy.executors import ExternalShutdownException, MultiThreadedExecutor
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 
-from amslam_bringup.dds import use_loopback
+from amslam_common.dds import use_loopback
 from amslam_exploration.augmentation import STOP, ActionAugmenter
 from amslam_exploration.budget import ExplorationBudget
 from amslam_exploration.driver import ExplorationDriver

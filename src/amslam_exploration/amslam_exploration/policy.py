@@ -11,6 +11,7 @@ from abc import ABC, abstractmethod
 from dataclasses import dataclass, field
 
 import numpy as np
+
 from amslam_mapping.map_frame import MapPose
 from amslam_mapping.observations import Frame
 

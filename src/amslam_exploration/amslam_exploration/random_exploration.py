@@ -16,6 +16,7 @@ ends by the driver's budget (500 steps, 4 failures).
 from __future__ import annotations
 
 import numpy as np
+
 from amslam_mapping.map_frame import MapPose
 from amslam_planning.dijkstra import plan_path, reachable_cells
 from amslam_planning.errors import NoPathError

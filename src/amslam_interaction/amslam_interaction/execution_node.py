@@ -33,9 +33,9 @@ from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from sensor_msgs.msg import Image
 
-from amslam_bringup.calls import ServiceTimeoutError, call, wait_for_service
-from amslam_bringup.conversions import ImageFormatError, from_image_msg, to_image_msg
-from amslam_bringup.dds import use_loopback
+from amslam_common.calls import ServiceTimeoutError, call, wait_for_service
+from amslam_common.conversions import ImageFormatError, from_image_msg, to_image_msg
+from amslam_common.dds import use_loopback
 from amslam_interaction.execution import (
     ERROR,
     ExecutionConfig,

@@ -6,6 +6,7 @@ from abc import ABC, abstractmethod
 from collections.abc import Mapping
 
 import numpy as np
+
 from amslam_sim.vocabulary import STRUCTURE_TYPES
 
 from .instance_table import IdTableEntry, parse_entry

@@ -33,8 +33,8 @@ from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from sensor_msgs.msg import Image
 from std_srvs.srv import Trigger
 
-from amslam_bringup.conversions import ImageFormatError, from_image_msg
-from amslam_bringup.dds import use_loopback
+from amslam_common.conversions import ImageFormatError, from_image_msg
+from amslam_common.dds import use_loopback
 from amslam_mapping.detector import OracleDetector
 from amslam_mapping.episode_start import EpisodeStart
 from amslam_mapping.local_predictor import OracleLocalPredictor

@@ -15,6 +15,7 @@ from collections.abc import Callable, Collection, Iterable, Sequence
 from dataclasses import dataclass
 
 import numpy as np
+
 from amslam_mapping.map_frame import ROTATIONS, MapPose, forward_vector, normalize_rotation
 
 from .errors import NoPathError

@@ -12,6 +12,7 @@ from __future__ import annotations
 from collections.abc import Iterable, Sequence
 
 import numpy as np
+
 from amslam_mapping.observations import Detection
 from amslam_sim.vocabulary import map_type
 

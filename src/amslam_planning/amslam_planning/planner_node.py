@@ -29,7 +29,7 @@ from rclpy.executors import ExternalShutdownException, MultiThreadedExecutor
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 
-from amslam_bringup.dds import use_loopback
+from amslam_common.dds import use_loopback
 from amslam_mapping.episode_start import EpisodeStart
 from amslam_mapping.map_frame import GRID_SIZE, MapPose, WorldPose, normalize_rotation
 from amslam_mapping.map_messages import MapMessageError, semantic_map_from_msg, store_from_msg

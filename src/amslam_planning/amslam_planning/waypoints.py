@@ -35,6 +35,7 @@ from dataclasses import dataclass, field, replace
 from types import MappingProxyType
 
 import numpy as np
+
 from amslam_mapping.map_frame import ROTATIONS, MapPose, forward_vector, normalize_rotation
 from amslam_mapping.neural_slam import SemanticMap
 from amslam_mapping.small_objects import SmallObjectStore

@@ -8,7 +8,7 @@ from collections.abc import Callable, Iterator
 from contextlib import contextmanager
 from typing import Any, TypeVar
 
-from amslam_bringup.dds import use_loopback
+from amslam_common.dds import use_loopback
 
 T = TypeVar('T')
 HIDDEN_PREFIX = '_ros2cli_'

@@ -20,8 +20,8 @@ from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from rclpy.time import Time
 from sensor_msgs.msg import CameraInfo, Image
 
-from amslam_bringup.conversions import ImageFormatError, mask_from_msg, to_image_msg
-from amslam_bringup.dds import use_loopback
+from amslam_common.conversions import ImageFormatError, mask_from_msg, to_image_msg
+from amslam_common.dds import use_loopback
 from amslam_msgs.msg import AgentState, ExplorationCommand, InstanceTable, Subgoal, Task
 from amslam_msgs.srv import Evaluate, ExpertNavigation, GetObjectMask, GetSubgoals, Reset, Step
 from amslam_sim.agent import AgentState as SimAgentState

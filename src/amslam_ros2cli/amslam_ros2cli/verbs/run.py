@@ -7,7 +7,7 @@ import sys
 from importlib import metadata
 from pathlib import Path
 
-from amslam_bringup.dds import use_loopback
+from amslam_common.dds import use_loopback
 from amslam_ros2cli.interfaces import prefixes
 
 
