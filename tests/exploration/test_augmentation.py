@@ -1,6 +1,7 @@
 """Action augmentation on the paper's appendix example, and its properties."""
 
 import pytest
+
 from amslam_exploration.augmentation import (
     SHORT_NAMES,
     ActionAugmenter,

@@ -2,6 +2,7 @@
 
 import numpy as np
 import pytest
+
 from amslam_exploration.augmentation import action_names, augment
 from amslam_exploration.budget import ExplorationBudget
 from amslam_exploration.coverage import CoverageTracker, coverage, coverage_efficiency

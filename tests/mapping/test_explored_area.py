@@ -2,6 +2,7 @@
 
 import numpy as np
 import pytest
+
 from amslam_mapping.explored_area import ExploredArea
 from amslam_mapping.map_frame import START_POSE, step_pose
 

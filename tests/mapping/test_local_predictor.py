@@ -9,6 +9,7 @@ import math
 
 import numpy as np
 import pytest
+
 from amslam_mapping.camera import CameraModel
 from amslam_mapping.local_predictor import LocalPredictor, OracleLocalPredictor
 from amslam_mapping.observations import Frame

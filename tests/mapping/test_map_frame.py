@@ -3,6 +3,7 @@
 import itertools
 
 import pytest
+
 from amslam_mapping.map_frame import (
     START_POSE,
     MapPose,

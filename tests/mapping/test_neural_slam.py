@@ -2,6 +2,7 @@
 
 import numpy as np
 import pytest
+
 from amslam_mapping.errors import NotObservedError, UnknownClassError
 from amslam_mapping.neural_slam import SemanticMap, postprocess_navigable
 from amslam_sim.vocabulary import LARGE_TYPES, NAVIGABLE_CHANNEL, map_channel

@@ -2,6 +2,7 @@
 
 import numpy as np
 import pytest
+
 from amslam_mapping.detector import Detector
 from amslam_mapping.frame_grouping import PoseFrameGrouper
 from amslam_mapping.local_predictor import LocalPredictor

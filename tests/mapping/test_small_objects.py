@@ -1,6 +1,7 @@
 """The small-object observation store and the oracle detector."""
 
 import numpy as np
+
 from amslam_mapping.detector import OracleDetector
 from amslam_mapping.map_frame import WorldPose
 from amslam_mapping.observations import Detection, Frame

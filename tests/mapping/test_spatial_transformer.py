@@ -5,6 +5,7 @@ import math
 import numpy as np
 import pytest
 import torch
+
 from amslam_mapping.neural_slam import SemanticMap
 from amslam_mapping.spatial_transformer import (
     aggregate_integer,

@@ -5,6 +5,7 @@ from collections import deque
 
 import numpy as np
 import pytest
+
 from amslam_planning.dijkstra import cost_to_go, plan_path, plan_to_any, reachable_cells
 from amslam_planning.errors import NoPathError
 

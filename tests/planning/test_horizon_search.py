@@ -2,6 +2,7 @@
 
 import numpy as np
 import pytest
+
 from amslam_mapping.observations import Detection
 from amslam_planning.horizon_search import (
     ALL_HORIZONS,

@@ -2,6 +2,7 @@
 
 import numpy as np
 import pytest
+
 from amslam_mapping.map_frame import step_pose
 from amslam_mapping.neural_slam import SemanticMap
 from amslam_mapping.observations import Detection

@@ -2,6 +2,7 @@
 
 import numpy as np
 import pytest
+
 from amslam_mapping.neural_slam import SemanticMap
 from amslam_mapping.observations import Detection
 from amslam_mapping.small_objects import SmallObjectStore
