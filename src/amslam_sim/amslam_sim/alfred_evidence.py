@@ -8,6 +8,8 @@ Collected over every trajectory of the floor plan (all split files) plus its lay
   every other objectId an expert interacts with that is not one of the trajectory's movable
   objects (faucets, lamps, stove burners, coffee machines...). For each: its anchor (the
   position in its objectId), the poses from which experts interact with it.
+- ``sightlines``: (expert pose, world position) of each movable object an expert interacts with
+  while it still lies where the trajectory starts it: AI2-THOR showed it from that pose.
 - ``contents``: (object type, world position) of objects that an expert picks up from a fixed
   receptacle, labelled with that receptacle (``coordinateReceptacleObjectId`` of the subgoal);
   ``samples``: every movable object's start position in every trajectory (unlabelled).
@@ -68,6 +70,7 @@ class FloorPlanEvidence:
     fixed: dict[str, FixedEvidence]
     samples: list[tuple[str, Vec3]]
     n_trajectories: int
+    sightlines: list[tuple[GridPose, Vec3]] = field(default_factory=list)
 
     @property
     def free(self) -> set[Cell]:
@@ -123,6 +126,7 @@ class EvidenceCollector:
         self._fixed: dict[str, dict[str, FixedEvidence]] = {}
         self._samples: dict[str, set[tuple[str, Vec3]]] = defaultdict(set)
         self._count: dict[str, int] = defaultdict(int)
+        self._sight: dict[str, set[tuple[GridPose, Vec3]]] = defaultdict(set)
 
     def _fixed_of(self, floor_plan: str) -> dict[str, FixedEvidence]:
         if floor_plan not in self._fixed:
@@ -146,8 +150,16 @@ class EvidenceCollector:
         self._visited[fp] |= visited_cells(traj)
         fixed = self._fixed_of(fp)
         movable = movable_ids(traj)
+        moved: set[str] = set()
+        poses = traj['scene']['object_poses']
         for pose, low in expert_poses(traj):
             oid = interaction_target(low)
+            if oid in movable and oid not in moved:
+                p = poses[movable[oid]]['position']
+                world = to_world((float(p['x']), float(p['y']), float(p['z'])), floor)
+                self._sight[fp].add((pose, tuple(round(v, 3) for v in world)))  # type: ignore
+            if low['api_action']['action'] in ('PickupObject', 'PutObject'):
+                moved.add(str(low['api_action'].get('objectId', '')))
             if not oid or oid in movable or is_piece(oid):
                 continue
             if oid not in fixed:
@@ -198,5 +210,6 @@ class EvidenceCollector:
             samples = sorted(self._samples[fp])
             out[fp] = FloorPlanEvidence(fp, statistics.median(self._floors[fp]), layout,
                                         self._visited[fp], self._starts[fp], self._fixed_of(fp),
-                                        samples, self._count[fp])
+                                        samples, self._count[fp],
+                                        sorted(self._sight[fp], key=repr))
         return out

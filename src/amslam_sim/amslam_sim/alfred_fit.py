@@ -31,7 +31,6 @@ from amslam_sim.alfred_rects import (
     cell_rect,
     cells_under,
     clip_to_blocked,
-    contains,
     cover,
     distance,
     front_edge,
@@ -47,10 +46,15 @@ from amslam_sim.geometry import GRID_M, heading
 Vec3 = tuple[float, float, float]
 Cell = tuple[int, int]
 PROUD_M = 0.01
+BASIN_RIM_M = 0.06
 TOP_SLAB_M = 0.04
 COUNTER_RANGE_M = 3.0
 MIN_SIZE_M = 0.06
 WALL_GAP_CELLS = 4
+FREE_SEARCH_M = 2.0
+FREE_BAND_M = 0.3
+VOTE_WEIGHT_M = 0.3
+SIDE_VOTE_WEIGHT_M = 0.3
 
 
 @dataclass
@@ -104,23 +108,39 @@ def room_type(floor_plan: str) -> str:
 # Facing and content assignment
 
 
+def free_distance(anchor: Vec3, facing_deg: int, free: frozenset[Cell]) -> float:
+    """Metres from the anchor, straight ahead along a direction, to the nearest free cell whose
+    centre lies within FREE_BAND_M of that line (inf: none within FREE_SEARCH_M)."""
+    di, dj = heading(facing_deg)
+    ci, cj = _cell(anchor[0], anchor[1])
+    reach = int(FREE_SEARCH_M / GRID_M) + 1
+    best = float('inf')
+    for i in range(ci - reach, ci + reach + 1):
+        for j in range(cj - reach, cj + reach + 1):
+            if (i, j) not in free:
+                continue
+            dx, dy = i * GRID_M - anchor[0], j * GRID_M - anchor[1]
+            fwd, lat = dx * di + dy * dj, dx * dj - dy * di
+            if 0 < fwd <= FREE_SEARCH_M and abs(lat) <= FREE_BAND_M:
+                best = min(best, fwd + 0.5 * abs(lat))
+    return best
+
+
 def facing_of(ev: FixedEvidence, anchor: Vec3, free: frozenset[Cell]) -> int:
-    """Front direction: opposite to the experts' rotation when they interact with it."""
+    """Front direction: towards the free floor nearest the object, straight ahead of it; when
+    two sides are about as near, the side the experts stand on (opposite to their rotation)."""
     votes: Counter[int] = Counter()
     if ev.openable_pose is not None:
         votes[(ev.openable_pose.rotation_deg + 180) % 360] += 2
     for pose, _action in ev.poses:
         votes[(pose.rotation_deg + 180) % 360] += 1
-    if votes:
-        return max(votes, key=lambda r: (votes[r], -r))
-    if not free:
-        return 0
-    i, j = min(free, key=lambda c: (c[0] * GRID_M - anchor[0]) ** 2 + (c[1] * GRID_M - anchor[1])
-               ** 2)
-    dx, dy = i * GRID_M - anchor[0], j * GRID_M - anchor[1]
-    if abs(dx) > abs(dy):
-        return 90 if dx > 0 else 270
-    return 0 if dy > 0 else 180
+    total = max(sum(votes.values()), 1)
+    weight = VOTE_WEIGHT_M if ev.object_type not in EMBEDDED else SIDE_VOTE_WEIGHT_M
+
+    def score(r: int) -> tuple[float, float, int]:
+        return free_distance(anchor, r, free) - weight * votes[r] / total, -votes[r], r
+
+    return min((0, 90, 180, 270), key=score)
 
 
 def _relative(spec: FixedSpec, z: float) -> float:
@@ -176,19 +196,29 @@ def fit(ev: FloorPlanEvidence) -> FloorPlanModel:
     for spec in specs.values():
         _footprint(spec, free)
     _levels(specs)
+    _counter_regions(specs, free)
     _embed(specs, free)
+    _separate_openables(specs)
+    _below_basins(specs)
     _separate(specs)
     walls, bounds = _walls(ev, free, specs)
-    top = max([s.top for s in specs.values()] + [2.5])
-    return FloorPlanModel(ev.name, room_type(ev.name), ev.floor, free, specs, bounds, walls,
-                          round(top + 0.2, 2))
+    top = round(max([s.top for s in specs.values()] + [2.5]) + 0.2, 2)
+    from amslam_sim.alfred_carve import carve
+
+    _cuts, walls = carve(specs, walls, top, ev.sightlines)
+    return FloorPlanModel(ev.name, room_type(ev.name), ev.floor, free, specs, bounds, walls, top)
 
 
 def _initial(ev: FloorPlanEvidence, f: FixedEvidence, free: frozenset[Cell]) -> FixedSpec:
     anchor = ev.anchor(f.object_id)
     facing = facing_of(f, anchor, free)
     t = template(f.object_type)
-    rect = oriented(anchor[0], anchor[1], t.width, t.depth, facing)
+    cx, cy = anchor[0], anchor[1]
+    if t.at_front:
+        di, dj = heading(facing)
+        back = t.depth / 2 - PROUD_M
+        cx, cy = cx - di * back, cy - dj * back
+    rect = oriented(cx, cy, t.width, t.depth, facing)
     return FixedSpec(f.object_id, f.object_type, anchor, facing, [rect], 0.0, t.height,
                      t.level if not t.relative else anchor[2] + t.level)
 
@@ -200,7 +230,6 @@ def _footprint(spec: FixedSpec, free: frozenset[Cell]) -> None:
     """Grow to the contents, cut away free cells."""
     ax, ay, _ = spec.anchor
     if spec.object_type == 'CounterTop':
-        spec.rects = _counter_rects(spec, free)
         return
     rect = spec.rects[0]
     t = template(spec.object_type)
@@ -214,24 +243,63 @@ def _footprint(spec: FixedSpec, free: frozenset[Cell]) -> None:
     spec.rects = [clipped]
 
 
-def _counter_rects(spec: FixedSpec, free: frozenset[Cell]) -> list[Rect]:
-    """Blocked cells under the counter's contents and position, gaps of up to two cells closed."""
-    cells = {(round(x / GRID_M), round(y / GRID_M)) for _t, (x, y, _z) in spec.contents}
-    cells.add((round(spec.anchor[0] / GRID_M), round(spec.anchor[1] / GRID_M)))
-    cells = {c for c in cells if c not in free}
+SUPPORTED: tuple[str, ...] = ('SinkBasin', 'StoveBurner', 'Faucet', 'Microwave',
+                              'CoffeeMachine', 'Toaster')
+
+
+def _cell(x: float, y: float) -> Cell:
+    return round(x / GRID_M), round(y / GRID_M)
+
+
+def _near(cell: Cell, cells: set[Cell], reach: int) -> bool:
+    return any((cell[0] + di, cell[1] + dj) in cells
+               for di in range(-reach, reach + 1) for dj in range(-reach, reach + 1))
+
+
+def _counter_regions(specs: dict[str, FixedSpec], free: frozenset[Cell]) -> None:
+    """Counter tops: the blocked cells of their contents and position, of what stands on or in
+    them (sinks, burners, appliances at counter height) and of the cabinets and drawers under
+    them, gaps of up to two cells closed."""
+    counters = [s for s in specs.values() if s.object_type == 'CounterTop']
+    regions: dict[str, set[Cell]] = {}
+    for c in counters:
+        cells = {_cell(x, y) for _t, (x, y, _z) in c.contents}
+        cells.add(_cell(c.anchor[0], c.anchor[1]))
+        regions[c.object_id] = {cell for cell in cells if cell not in free}
+    for spec in specs.values():
+        t = spec.object_type
+        if t in SUPPORTED:
+            top = spec.anchor[2] + (0.02 if t == 'SinkBasin' else 0.0)
+            fits = [c for c in counters if -0.12 <= top - c.level <= 0.1]
+        elif t in EMBEDDED:
+            fits = [c for c in counters if spec.top <= c.level + 0.05]
+        else:
+            continue
+        cell = _cell(spec.anchor[0], spec.anchor[1])
+        near = [c for c in fits if _near(cell, regions[c.object_id], 2 if t in SUPPORTED else 1)]
+        if not near:
+            continue
+        best = min(near, key=lambda c: (c.anchor[0] - spec.anchor[0]) ** 2
+                   + (c.anchor[1] - spec.anchor[1]) ** 2)
+        regions[best.object_id].update(cl for cl in cells_under(spec.rect) if cl not in free)
+    for c in counters:
+        c.rects = _tile_region(regions[c.object_id], free) or [cell_rect(*_cell(*c.anchor[:2]))]
+
+
+def _tile_region(cells: set[Cell], free: frozenset[Cell]) -> list[Rect]:
+    """Close gaps of up to two blocked cells along rows and columns, then tile."""
+    cells = set(cells)
     for _ in range(2):
         added = set()
         for i, j in cells:
             for di, dj in ((1, 0), (0, 1)):
                 for gap in (2, 3):
-                    far = (i + di * gap, j + dj * gap)
-                    if far in cells:
+                    if (i + di * gap, j + dj * gap) in cells:
                         between = [(i + di * k, j + dj * k) for k in range(1, gap)]
                         if not any(b in free for b in between):
                             added.update(between)
         cells |= added
-    return tile_cells(cells) if cells else [cell_rect(round(spec.anchor[0] / GRID_M),
-                                                      round(spec.anchor[1] / GRID_M))]
+    return tile_cells(cells)
 
 
 def _median_level(spec: FixedSpec) -> float | None:
@@ -257,7 +325,9 @@ def _levels(specs: dict[str, FixedSpec]) -> None:
             top = max([z for _t, (_x, _y, z) in spec.contents] + [0.0])
             spec.z0, spec.height, spec.level = 0.0, max(t.height, top + 0.3), 0.12
         elif kind == 'BathtubBasin':
-            spec.z0, spec.height, spec.level = 0.0, max(t.height, az + 0.15), 0.1
+            level = _median_level(spec)
+            spec.z0, spec.height = 0.0, max(0.3, az + 0.12)
+            spec.level = min(max(0.05, level if level is not None else az - 0.2), spec.height - 0.1)
         elif t.floor_standing:
             spec.z0, spec.height, spec.level = 0.0, t.height, t.level
         elif kind in ('CounterTop', 'Shelf'):
@@ -271,12 +341,15 @@ def _levels(specs: dict[str, FixedSpec]) -> None:
             spec.height = az + 0.42 - spec.z0
             spec.level = max(spec.z0 + 0.02, az - 0.35)
         elif kind == 'Drawer':
-            spec.z0 = max(0.0, az - 0.065)
+            spec.z0 = max(0.0, az + t.level - 0.015)
             spec.height, spec.level = t.height, spec.z0 + 0.015
-        elif kind == 'SinkBasin':
-            spec.z0, spec.height, spec.level = max(0.0, az - 0.02), t.height, az
-        elif kind == 'Faucet':
-            spec.z0, spec.height, spec.level = max(0.0, az - 0.12), t.height, az
+        elif kind == 'SinkBasin':  # bottom: where its contents lie, else below the anchor
+            zs = sorted(z for _t, (_x, _y, z) in spec.contents if fits_height(spec, z))
+            spec.level = zs[len(zs) // 4] if zs else max(0.02, az + t.level)
+            spec.z0 = spec.level - 0.02
+            spec.height = max(az + 0.02, spec.level + 0.08) - spec.z0
+        elif kind == 'Faucet':  # from below its anchor down to the counter (see _embed)
+            spec.z0, spec.height, spec.level = max(0.0, az - 0.2), 0.25, az
         elif kind in ('HandTowelHolder', 'TowelHolder', 'ToiletPaperHanger'):
             spec.z0, spec.height, spec.level = max(0.0, az - 0.02), t.height, az + 0.02
         else:
@@ -312,7 +385,12 @@ def _host_of(spec: FixedSpec, specs: dict[str, FixedSpec]) -> FixedSpec | None:
 def _embed(specs: dict[str, FixedSpec], free: frozenset[Cell]) -> None:
     """Drawers and cabinets into their furniture; sinks, burners and appliances onto it."""
     for spec in specs.values():
-        if spec.object_type in EMBEDDED:
+        if spec.object_type == 'Shelf':
+            host = _host_of(spec, specs)
+            if host is not None and host.object_type != 'CounterTop':
+                spec.host = host.object_id
+                host.hosted.append(spec.object_id)
+        elif spec.object_type in EMBEDDED:
             host = _host_of(spec, specs)
             if host is None:
                 continue
@@ -329,20 +407,50 @@ def _embed(specs: dict[str, FixedSpec], free: frozenset[Cell]) -> None:
                 continue
             spec.host = host.object_id
             if spec.object_type == 'SinkBasin':
-                host.holes.append(spec.rect)
+                spec.rects = [_to_front(spec, host)]
+                for counter in specs.values():
+                    if counter.object_type in HOSTS and any(
+                            intersect(r, spec.rect) for r in counter.rects):
+                        counter.holes.append(spec.rect)
                 spec.height = max(spec.height, host.level - spec.z0)
             elif spec.object_type == 'StoveBurner':
                 spec.z0 = max(spec.z0, host.level)
                 spec.level = spec.z0 + spec.height
+            elif spec.object_type == 'Faucet':
+                top = spec.top
+                spec.z0 = min(spec.z0, host.level)
+                spec.height = top - spec.z0
+
+
+def _to_front(spec: FixedSpec, host: FixedSpec) -> Rect:
+    """A basin's footprint reaching forward to BASIN_RIM_M behind its counter's front."""
+    r = spec.rect
+    ax, ay, _ = spec.anchor
+    edge = front_edge(min(host.rects, key=lambda h: distance(h, ax, ay)), spec.facing_deg)
+    f = spec.facing_deg % 360
+    if f == 0 and edge - BASIN_RIM_M > r[3]:
+        return r[0], r[1], r[2], edge - BASIN_RIM_M
+    if f == 180 and edge + BASIN_RIM_M < r[1]:
+        return r[0], edge + BASIN_RIM_M, r[2], r[3]
+    if f == 90 and edge - BASIN_RIM_M > r[2]:
+        return r[0], r[1], edge - BASIN_RIM_M, r[3]
+    if f == 270 and edge + BASIN_RIM_M < r[0]:
+        return edge + BASIN_RIM_M, r[1], r[2], r[3]
+    return r
 
 
 def _support(spec: FixedSpec, specs: dict[str, FixedSpec]) -> FixedSpec | None:
+    """The counter (or other furniture) something stands on or in."""
     ax, ay, az = spec.anchor
+    margin = 0.3 if spec.object_type == 'Faucet' else 0.05
+    best: tuple[float, str, FixedSpec] | None = None
     for h in specs.values():
-        if h.object_type in HOSTS and abs(h.level - az) < 0.25 and any(
-                contains(r, ax, ay, 0.05) for r in h.rects):
-            return h
-    return None
+        if h.object_type not in HOSTS or not -0.05 < az - h.level + 0.2 < 0.5:
+            continue
+        d = min(distance(r, ax, ay) for r in h.rects)
+        if d <= margin and (best is None or (d, h.object_id) < best[:2]):
+            best = (d, h.object_id, h)
+    return best[2] if best else None
 
 
 def _proud(spec: FixedSpec, host: FixedSpec, free: frozenset[Cell]) -> Rect:
@@ -361,6 +469,36 @@ def _proud(spec: FixedSpec, host: FixedSpec, free: frozenset[Cell]) -> Rect:
         out = (min(front, back), lateral[1], max(front, back), lateral[3])
     clipped = clip_to_blocked(out, free, (ax, ay))
     return clipped if clipped is not None else spec.rect
+
+
+OPENABLE_FIXED: tuple[str, ...] = ('Cabinet', 'Drawer', 'Fridge', 'Microwave', 'Safe')
+
+
+def _z_overlap(a: FixedSpec, b: FixedSpec) -> bool:
+    return min(a.top, b.top) - max(a.z0, b.z0) > 0.02
+
+
+def _separate_openables(specs: dict[str, FixedSpec]) -> None:
+    """Cabinets, drawers and appliances that open do not overlap each other (what is inside one
+    would be hidden in the other): a pair is cut between their positions."""
+    doors = [s for s in specs.values() if s.object_type in OPENABLE_FIXED]
+    for k, a in enumerate(doors):
+        for b in doors[k + 1:]:
+            if _z_overlap(a, b) and intersect(a.rect, b.rect) is not None:
+                a.rects[0], b.rects[0] = _split(a, b)
+
+
+def _below_basins(specs: dict[str, FixedSpec]) -> None:
+    """What stands under a sink basin ends below the basin."""
+    basins = [s for s in specs.values() if s.object_type == 'SinkBasin']
+    for spec in specs.values():
+        if spec.object_type not in EMBEDDED:
+            continue
+        for basin in basins:
+            if intersect(spec.rect, basin.rect) is not None and spec.top > basin.z0 - 0.005 \
+                    and spec.z0 < basin.z0:
+                spec.height = max(0.06, basin.z0 - 0.005 - spec.z0)
+                spec.level = min(spec.level, spec.top - 0.03)
 
 
 def _separate(specs: dict[str, FixedSpec]) -> None:

@@ -29,7 +29,7 @@ from amslam_sim.alfred_coords import interaction_target
 from amslam_sim.drawlist import is_hidden
 from amslam_sim.goals import goal_conditions
 from amslam_sim.progress import Progress
-from amslam_sim.simulator import Simulator
+from amslam_sim.simulator import SimConfig, Simulator
 from amslam_sim.vocabulary import INTERACTION_ACTIONS
 
 EXAMPLES_PER_REASON = 3
@@ -150,11 +150,12 @@ def select(n_total: int, limit: int | None, sample: int | None) -> list[int]:
 
 
 def run(split: str, limit: int | None = None, sample: int | None = None,
-        directory: str | None = None, quiet: bool = False) -> Summary:
+        directory: str | None = None, quiet: bool = False,
+        config: SimConfig | None = None) -> Summary:
     provider = alfred_replica.provider(directory)
     refs = provider.trajectory_refs(split)
     chosen = select(len(refs), limit, sample)
-    sim = Simulator()
+    sim = Simulator(config)
     summary = Summary(split)
     bar = Progress(len(chosen), f'replay {split}', stream=None if not quiet else _Null())
     start = time.monotonic()
@@ -188,10 +189,14 @@ def main(argv: list[str] | None = None) -> int:
                         help='replay N trajectories evenly spaced over the split')
     parser.add_argument('--data', default=None, help='ALFRED data directory (default: resolved '
                         'by amslam_sim.alfred_data)')
+    parser.add_argument('--eye-height', type=float, default=None,
+                        help='camera height in metres (default: SimConfig\'s, the project\'s '
+                        '1.5 m); for measuring how much the camera height matters')
     parser.add_argument('--results', default=None, help='also write per-trajectory results '
                         '(JSON lines) here')
     args = parser.parse_args(argv)
-    summary = run(args.split, args.limit, args.sample, args.data)
+    config = SimConfig() if args.eye_height is None else SimConfig(eye_height_m=args.eye_height)
+    summary = run(args.split, args.limit, args.sample, args.data, config=config)
     if args.results:
         with open(args.results, 'w') as out:
             for r in summary.results:

@@ -24,7 +24,7 @@ from amslam_sim.alfred_fit import (
     fits_height,
 )
 from amslam_sim.alfred_rects import Rect, contains, distance, subtract_all
-from amslam_sim.alfred_rules import AlfredTables
+from amslam_sim.alfred_rules import AlfredTables, scene_rules
 from amslam_sim.alfred_templates import template
 from amslam_sim.catalogue import KINDS, kind
 from amslam_sim.geometry import GRID_M, Box, Surface
@@ -187,23 +187,20 @@ def _movables(traj: dict[str, Any], floor: float) -> list[_Movable]:
     return out
 
 
-def _movable_parent(m: _Movable, placed: dict[str, SceneObject],
-                    tables: AlfredTables) -> SceneObject | None:
-    """A movable receptacle (bowl, plate, pot...) the object lies in, if any."""
+def _support(m: _Movable, size: Vec3, placed: dict[str, SceneObject]) -> SceneObject | None:
+    """The placed movable object this one lies in or on: the highest whose box holds (x, y)
+    and whose base is below the object's position."""
     x, y, z = m.pos
-    best = None
+    best: tuple[float, str, SceneObject] | None = None
     for obj in placed.values():
-        if obj.object_type not in tables.movable_receptacles or not obj.surfaces:
-            continue
-        if not tables.accepts_type(obj.object_type, m.object_type):
-            continue
         b = obj.bbox
-        if b.lo[0] - 0.03 <= x <= b.hi[0] + 0.03 and b.lo[1] - 0.03 <= y <= b.hi[1] + 0.03 \
-                and b.lo[2] - 0.03 <= z <= b.hi[2] + 0.15:
-            d = math.hypot(x - b.centre[0], y - b.centre[1])
-            if best is None or d < best[0]:
-                best = (d, obj)
-    return best[1] if best else None
+        if not (b.lo[0] - 0.02 <= x <= b.hi[0] + 0.02 and b.lo[1] - 0.02 <= y <= b.hi[1] + 0.02):
+            continue
+        if not b.lo[2] - 0.02 <= z <= b.hi[2] + 0.12:
+            continue
+        if best is None or (b.hi[2], obj.object_id) > best[:2]:
+            best = (b.hi[2], obj.object_id, obj)
+    return best[2] if best else None
 
 
 def _fixed_parent(m: _Movable, model: FloorPlanModel, objects: dict[str, SceneObject],
@@ -227,12 +224,16 @@ def place_movables(traj: dict[str, Any], model: FloorPlanModel, objects: dict[st
                    tables: AlfredTables) -> list[SceneObject]:
     """The trajectory's movable objects resting where the data puts them."""
     floor = floor_height(traj)
-    movables = sorted(_movables(traj, floor),
-                      key=lambda m: (m.object_type not in tables.movable_receptacles, m.pos[2]))
+    movables = sorted(_movables(traj, floor), key=lambda m: (m.pos[2], m.object_id))
     placed: dict[str, SceneObject] = {}
     for m in movables:
         size = _size(m.object_type, m.yaw)
-        parent = _movable_parent(m, placed, tables) or _fixed_parent(m, model, objects, tables)
+        support = _support(m, size, placed)
+        holder = support if support is not None and support.surfaces and \
+            support.kind.movable_receptacle else None
+        parent = holder or _fixed_parent(m, model, objects, tables)
+        if parent is None and support is not None:
+            parent = objects.get(support.parent or '') or placed.get(support.parent or '')
         x, y, z = m.pos
         if parent is not None:
             surface = _parent_surface(parent, x, y, z)
@@ -240,6 +241,8 @@ def place_movables(traj: dict[str, Any], model: FloorPlanModel, objects: dict[st
                 x, y, z = _rest_on(surface, x, y, size)
         else:
             z = max(0.0, z)
+        if support is not None and holder is None:
+            z = max(z, support.bbox.hi[2] + 0.001)
         footprint = (x - size[0] / 2, y - size[1] / 2, x + size[0] / 2, y + size[1] / 2)
         obj = make_object(m.object_type, footprint, z, size[2],
                           parent=parent.object_id if parent is not None else None,
@@ -299,7 +302,9 @@ def build_scene(traj: dict[str, Any], model: FloorPlanModel, tables: AlfredTable
     _apply_states(objects, traj)
     _link_faucets(objects)
     s = start_pose(traj)
-    return builder.build(Pose(s.i, s.j, s.rotation_deg, s.horizon_deg))
+    scene = builder.build(Pose(s.i, s.j, s.rotation_deg, s.horizon_deg))
+    scene.rules = scene_rules(tables)
+    return scene
 
 
 def free_grid(scene: Scene) -> set[tuple[int, int]]:

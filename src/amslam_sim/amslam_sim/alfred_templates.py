@@ -7,6 +7,10 @@ objects an expert picks up from a receptacle minus the receptacle's anchor heigh
 cabinet contents lie 0.32 m below the cabinet's anchor, drawer contents 0.05 m, counter-top
 contents at the anchor, objects in a sink basin 0.02 m above its anchor).
 
+Cabinet anchors lie on the cabinet's front: what lies in a cabinet is 0.04 to 0.40 m behind its
+anchor (5th to 95th percentile), against -0.2 to +0.2 m around the anchor of a drawer, fridge,
+microwave, shelf or sink.
+
 ``window``: heights (relative to the anchor when ``relative``, else above the floor) at which an
 object can lie in or on the receptacle. ``level``: where its contents stand (same reference).
 """
@@ -26,6 +30,7 @@ class Template:
     relative: bool = True
     floor_standing: bool = False
     reach_m: float = 0.25  # how far outside its nominal footprint contents may be assigned to it
+    at_front: bool = False  # the anchor is on the front face (else at the footprint's centre)
 
 
 _FLOOR = dict(relative=False, floor_standing=True)
@@ -48,17 +53,16 @@ TEMPLATES: dict[str, Template] = {
     'GarbageCan': Template(0.32, 0.32, 0.4, (-0.05, 0.35), 0.03, reach_m=0.1, **_FLOOR),
     'LaundryHamper': Template(0.45, 0.35, 0.6, (-0.05, 0.6), 0.03, reach_m=0.1, **_FLOOR),
     'FloorLamp': Template(0.35, 0.35, 1.6, (0.0, 0.0), 0.0, **_FLOOR),
-    'BathtubBasin': Template(1.5, 0.75, 0.55, (-0.1, 0.45), 0.1, relative=False,
-                             floor_standing=True),
+    'BathtubBasin': Template(1.5, 0.75, 0.55, (-0.45, 0.15), -0.2, floor_standing=True),
     # anchored at their top surface
     'CounterTop': Template(2.0, 0.65, 0.0, (-0.1, 0.1), 0.0, reach_m=0.0),
     'StoveBurner': Template(0.24, 0.24, 0.02, (-0.04, 0.1), 0.0, reach_m=0.05),
     'Shelf': Template(0.8, 0.35, 0.03, (-0.08, 0.05), 0.0, reach_m=0.15),
     # anchored near their middle
-    'Cabinet': Template(0.5, 0.55, 0.84, (-0.6, 0.1), -0.35),
-    'Drawer': Template(0.5, 0.5, 0.2, (-0.12, 0.04), -0.04, reach_m=0.1),
-    # anchored at their base (standing on something)
-    'SinkBasin': Template(0.5, 0.4, 0.16, (-0.05, 0.15), 0.02, reach_m=0.1),
+    'Cabinet': Template(0.5, 0.45, 0.84, (-0.6, 0.1), -0.35, at_front=True),
+    'Drawer': Template(0.5, 0.5, 0.2, (-0.16, 0.03), -0.07, reach_m=0.1),
+    # anchored at their base (standing on something), or near the rim (basins)
+    'SinkBasin': Template(0.5, 0.4, 0.22, (-0.3, 0.03), -0.17, reach_m=0.1),
     'Microwave': Template(0.5, 0.38, 0.32, (0.0, 0.3), 0.12, reach_m=0.1),
     'CoffeeMachine': Template(0.25, 0.3, 0.35, (0.0, 0.15), 0.05, reach_m=0.1),
     'Toaster': Template(0.28, 0.18, 0.2, (0.0, 0.2), 0.1, reach_m=0.05),
