@@ -235,12 +235,14 @@ def feasible(scene: Scene, draft: TaskDraft, visibility: Visibility) -> bool:
 
 def sample(scene: Scene, task_type: str, rng: np.random.Generator,
            visibility: Visibility | None = None, sliced: bool | None = None,
-           ) -> TaskDraft | None:
+           counts: dict[str, int] | None = None) -> TaskDraft | None:
     """A feasible task of the type in the scene whose goal conditions are all unmet, or None.
 
     ``sliced``: None draws the sliced variant with :data:`SLICED_P` (falling back to the whole
-    object); True / False asks for that variant only.
+    object); True / False asks for that variant only. ``counts`` (optional) tallies the drafts
+    and why they were dropped: ``drafts``, ``goal_met_at_start``, ``no_room``, ``not_visible``.
     """
+    counts = {} if counts is None else counts
     visibility = visibility or Visibility(scene)
     if sliced is None:
         sliceable = [t for t in SLICEABLE_TARGETS if _instances(scene, t)]
@@ -255,9 +257,22 @@ def sample(scene: Scene, task_type: str, rng: np.random.Generator,
             tries += 1
             if tries > MAX_DRAFTS:
                 return None
-            if _unmet(scene, draft) and feasible(scene, draft, visibility):
+            counts['drafts'] = counts.get('drafts', 0) + 1
+            why = _rejection(scene, draft, visibility)
+            if not why:
                 return draft
+            counts[why] = counts.get(why, 0) + 1
     return None
+
+
+def _rejection(scene: Scene, draft: TaskDraft, visibility: Visibility) -> str:
+    if not _unmet(scene, draft):
+        return 'goal_met_at_start'
+    if not _room_for(scene, draft.task_type, draft.ids, draft.pddl.object_sliced):
+        return 'no_room'
+    if not all(visibility(oid) for key, oid in draft.ids.items() if key != 'faucet'):
+        return 'not_visible'
+    return ''
 
 
 def _unmet(scene: Scene, draft: TaskDraft) -> bool:

@@ -106,11 +106,13 @@ class SamplingStats:
     solved: int = 0
     tasks: int = 0
     failures: list[str] = field(default_factory=list)
+    drafts: dict[str, int] = field(default_factory=dict)
 
     def as_dict(self) -> dict[str, object]:
         return {'candidates': self.candidates, 'expert_solved': self.solved,
                 'expert_solve_rate': self.solved / max(self.candidates, 1),
-                'tasks_generated': self.tasks, 'expert_failures': self.failures[:10]}
+                'tasks_generated': self.tasks, 'drafts': dict(sorted(self.drafts.items())),
+                'expert_failures': self.failures[:10]}
 
 
 def apply_changes(scene: Scene, draft: TaskDraft) -> Scene:
@@ -142,7 +144,8 @@ def generate(split: str, index: int, seed: int = 0,
         rng = np.random.default_rng(arr)
         visibility = Visibility(base)
         for task_type in type_order(split, index, base.room_type, rng):
-            draft = sample(base, task_type, rng, visibility)
+            draft = sample(base, task_type, rng, visibility,
+                           counts=stats.drafts if stats is not None else None)
             if draft is None:
                 continue
             tried += 1
