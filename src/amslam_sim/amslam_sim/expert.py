@@ -609,9 +609,10 @@ def main(argv: list[str] | None = None) -> int:
         solved += ok
         same += identical
         lengths.append(n_actions)
-        per_type.setdefault(ep.task.task_type, [0, 0])
+        per_type.setdefault(ep.task.task_type, [0, 0, 0])
         per_type[ep.task.task_type][0] += ok
         per_type[ep.task.task_type][1] += 1
+        per_type[ep.task.task_type][2] += int(ep.task.pddl.object_sliced)
         if not ok:
             failures.append({'index': index, 'task_id': ep.task.task_id, 'message': message})
         bar.update(1, f'solved {solved}/{len(lengths)}')
@@ -621,7 +622,8 @@ def main(argv: list[str] | None = None) -> int:
         'total': len(lengths), 'success_rate': solved / max(len(lengths), 1),
         'same_actions_as_recorded': same,
         'mean_expert_steps': float(np.mean(lengths)) if lengths else 0.0,
-        'per_type': {t: {'solved': v[0], 'total': v[1]} for t, v in sorted(per_type.items())},
+        'per_type': {t: {'solved': v[0], 'total': v[1], 'sliced': v[2]}
+                     for t, v in sorted(per_type.items())},
         'failures': failures[:20], 'seconds': round(time.monotonic() - t0, 2),
     }
     stats = getattr(provider, 'sampling_stats', None)
