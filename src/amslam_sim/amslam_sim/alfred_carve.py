@@ -4,8 +4,9 @@ Each expert interaction with a movable object that still lies where its trajecto
 sight line: from the camera at the expert's pose to that object (AI2-THOR let the expert touch it,
 so nothing stood in between). A fixed object whose box (footprint times its height range) cuts a
 sight line is cut back: the cheapest of four side cuts or of removing the strip the line crosses,
-keeping the object's anchor in its footprint. The object the line ends in or on (its receptacle)
-and openable containers holding the end point are left alone; walls give way the same way.
+keeping the object's anchor in its footprint; wall cabinets may instead be raised above the
+line. The receptacle the line ends in or on is left alone; walls give
+way the same way.
 """
 
 from __future__ import annotations
@@ -13,7 +14,7 @@ from __future__ import annotations
 from collections.abc import Iterable
 
 from amslam_sim.alfred_coords import GridPose
-from amslam_sim.alfred_fit import FixedSpec
+from amslam_sim.alfred_fit import FixedSpec, parent_spec
 from amslam_sim.alfred_rects import Rect, area, contains, subtract
 from amslam_sim.geometry import GRID_M
 
@@ -22,6 +23,7 @@ EYE_HEIGHT_M = 1.5        # the project's camera (docs/conventions.md)
 END_LIFT_M = 0.03         # aim at the object's middle, above the surface it rests on
 END_SKIP = 0.06           # ignore the last 6 % of the line (the object and what it rests on)
 MARGIN_M = 0.02
+LIFT_ABOVE_M = 1.0        # wall cabinets hanging higher than this may be raised instead
 MAX_LOSS = 0.6            # never cut away more than this fraction of a footprint at once
 
 
@@ -60,12 +62,14 @@ def _options(r: Rect, x0: float, y0: float, x1: float, y1: float) -> list[list[R
     return [[p for p in opt if p[2] - p[0] > 0.03 and p[3] - p[1] > 0.03] for opt in out]
 
 
-def carve_rects(rects: list[Rect], z0: float, z1: float, a: Vec3, b: Vec3,
-                keep: tuple[float, float] | None) -> list[Rect] | None:
-    """The footprint with the sight line a-b cleared (None: it does not cut the line, or no cut
-    keeps ``keep`` inside without losing more than MAX_LOSS of the area)."""
+def carve_box(rects: list[Rect], z0: float, z1: float, a: Vec3, b: Vec3,
+              keep: tuple[float, float] | None, lift: bool) -> tuple[list[Rect], float] | None:
+    """The footprint (and base height) with the sight line a-b cleared; None when it does not
+    cut the line or no cut keeps ``keep`` inside without losing more than MAX_LOSS. With
+    ``lift`` the object may instead be raised (its base above the line, half its height kept)."""
     end = _point(a, b, 1.0 - END_SKIP)
     changed, out = False, []
+    base = z0
     for r in rects:
         hit = clip_segment(a, end, (r[0], r[1], z0), (r[2], r[3], z1))
         if hit is None:
@@ -84,17 +88,17 @@ def carve_rects(rects: list[Rect], z0: float, z1: float, a: Vec3, b: Vec3,
                 continue
             if best is None or kept > sum(area(o) for o in best):
                 best = opt
-        if best is None:
+        raised = max(p[2], q[2]) + MARGIN_M
+        if lift and (z1 - raised) >= 0.5 * (z1 - z0) and \
+                (best is None or sum(area(o) for o in best) < 0.9 * area(r)):
+            base = max(base, raised)
+            out.append(r)
+        elif best is None:
             return None
-        out.extend(best)
+        else:
+            out.extend(best)
         changed = True
-    return out if changed else None
-
-
-def _holds(spec: FixedSpec, p: Vec3) -> bool:
-    """The end point lies in or on this object (its receptacle)."""
-    return any(contains(r, p[0], p[1], 0.05) for r in spec.rects) and \
-        spec.z0 - 0.05 <= p[2] <= spec.top + 0.15
+    return (out, base) if changed else None
 
 
 def carve(specs: dict[str, FixedSpec], walls: list[Rect], wall_height: float,
@@ -105,16 +109,20 @@ def carve(specs: dict[str, FixedSpec], walls: list[Rect], wall_height: float,
     for pose, target in sightlines:
         a = eye(pose)
         b = (target[0], target[1], target[2] + END_LIFT_M)
+        parent = parent_spec(specs.values(), *target)
         for spec in specs.values():
-            if spec.object_type == 'Faucet' or _holds(spec, b):
+            if spec is parent or spec.object_type == 'Faucet':
                 continue
             keep = (spec.anchor[0], spec.anchor[1])
-            new = carve_rects(spec.rects, spec.z0, spec.top, a, b, keep)
+            lift = spec.object_type == 'Cabinet' and spec.z0 > LIFT_ABOVE_M
+            new = carve_box(spec.rects, spec.z0, spec.top, a, b, keep, lift)
             if new is not None:
-                spec.rects = new
+                top = spec.top
+                spec.rects, spec.z0 = new
+                spec.height = top - spec.z0
                 cuts += 1
-        new_walls = carve_rects(walls, 0.0, wall_height, a, b, None)
+        new_walls = carve_box(walls, 0.0, wall_height, a, b, None, False)
         if new_walls is not None:
-            walls = new_walls
+            walls = new_walls[0]
             cuts += 1
     return cuts, walls

@@ -23,6 +23,7 @@ from __future__ import annotations
 
 import statistics
 from collections import Counter, deque
+from collections.abc import Iterable
 from dataclasses import dataclass, field
 
 from amslam_sim.alfred_evidence import FixedEvidence, FloorPlanEvidence
@@ -46,6 +47,10 @@ from amslam_sim.geometry import GRID_M, heading
 Vec3 = tuple[float, float, float]
 Cell = tuple[int, int]
 PROUD_M = 0.01
+# How close furniture comes to the centre of a free cell (L-infinity, metres): what lies on
+# ALFRED's furniture is at least 0.29 m from every free cell's centre (99.5 % of 111,079 start
+# positions), cabinet fronts at least 0.21 m (99 %): AI2-THOR's agent keeps about 0.2 m away.
+CLEARANCE_M = 0.2
 BASIN_RIM_M = 0.06
 TOP_SLAB_M = 0.04
 COUNTER_RANGE_M = 3.0
@@ -176,6 +181,22 @@ def best_receptacle(specs: list[FixedSpec], x: float, y: float, z: float,
     return min(ok)[2] if ok else None
 
 
+def parent_spec(specs: Iterable[FixedSpec], x: float, y: float, z: float) -> FixedSpec | None:
+    """The fitted receptacle an object at (x, y, z) lies in or on: its height fits, it is within
+    the class's reach of the footprint, best by horizontal distance plus height off its level."""
+    best: tuple[float, str, FixedSpec] | None = None
+    for spec in specs:
+        if template(spec.object_type).window == (0.0, 0.0) or not fits_height(spec, z):
+            continue
+        d = min(distance(r, x, y) for r in spec.rects)
+        if d > max(0.1, template(spec.object_type).reach_m):
+            continue
+        score = d + abs(z - spec.level)
+        if best is None or (score, spec.object_id) < best[:2]:
+            best = (score, spec.object_id, spec)
+    return best[2] if best else None
+
+
 # ---------------------------------------------------------------------------------------------
 # The fit
 
@@ -236,7 +257,7 @@ def _footprint(spec: FixedSpec, free: frozenset[Cell]) -> None:
     for _type, (x, y, _z) in spec.contents:
         if distance(rect, x, y) <= max(t.reach_m, 0.05):
             rect = cover(rect, x, y, 0.04)
-    clipped = clip_to_blocked(rect, free, (ax, ay))
+    clipped = clip_to_blocked(rect, free, (ax, ay), CLEARANCE_M)
     if clipped is None:
         half = MIN_SIZE_M / 2
         clipped = (ax - half, ay - half, ax + half, ay + half)
@@ -249,6 +270,10 @@ SUPPORTED: tuple[str, ...] = ('SinkBasin', 'StoveBurner', 'Faucet', 'Microwave',
 
 def _cell(x: float, y: float) -> Cell:
     return round(x / GRID_M), round(y / GRID_M)
+
+
+def _centre(r: Rect) -> tuple[float, float]:
+    return (r[0] + r[2]) / 2, (r[1] + r[3]) / 2
 
 
 def _near(cell: Cell, cells: set[Cell], reach: int) -> bool:
@@ -283,7 +308,9 @@ def _counter_regions(specs: dict[str, FixedSpec], free: frozenset[Cell]) -> None
                    + (c.anchor[1] - spec.anchor[1]) ** 2)
         regions[best.object_id].update(cl for cl in cells_under(spec.rect) if cl not in free)
     for c in counters:
-        c.rects = _tile_region(regions[c.object_id], free) or [cell_rect(*_cell(*c.anchor[:2]))]
+        tiles = _tile_region(regions[c.object_id], free) or [cell_rect(*_cell(*c.anchor[:2]))]
+        clipped = [clip_to_blocked(t, free, _centre(t), CLEARANCE_M) for t in tiles]
+        c.rects = [t for t in clipped if t is not None] or tiles
 
 
 def _tile_region(cells: set[Cell], free: frozenset[Cell]) -> list[Rect]:
@@ -467,7 +494,7 @@ def _proud(spec: FixedSpec, host: FixedSpec, free: frozenset[Cell]) -> Rect:
         out = (lateral[0], min(front, back), lateral[2], max(front, back))
     else:
         out = (min(front, back), lateral[1], max(front, back), lateral[3])
-    clipped = clip_to_blocked(out, free, (ax, ay))
+    clipped = clip_to_blocked(out, free, (ax, ay), CLEARANCE_M)
     return clipped if clipped is not None else spec.rect
 
 

@@ -66,16 +66,24 @@ def cover(r: Rect, x: float, y: float, margin: float) -> Rect:
             max(r[3], y + margin))
 
 
-def clip_to_blocked(r: Rect, free: Collection[Cell], keep: tuple[float, float]) -> Rect | None:
-    """Shrink ``r`` until it overlaps no free cell; each cut keeps the most area, preferring
-    cuts that keep the point ``keep`` inside. None when nothing is left."""
+def clearance_rect(i: int, j: int, clearance: float) -> Rect:
+    """Square of half-size ``clearance`` around the centre of cell (i, j)."""
+    x, y = i * GRID_M, j * GRID_M
+    return x - clearance, y - clearance, x + clearance, y + clearance
+
+
+def clip_to_blocked(r: Rect, free: Collection[Cell], keep: tuple[float, float],
+                    clearance: float = HALF_CELL_M) -> Rect | None:
+    """Shrink ``r`` until no free cell's centre is within ``clearance`` of it (L-infinity; the
+    default keeps it off the free cells' squares); each cut keeps the most area, preferring cuts
+    that keep the point ``keep`` inside. None when nothing is left."""
     current = r
     for _ in range(64):
-        hits = [c for c in cells_under(current) if c in free]
+        hits = [c for c in cells_under(grow(current, clearance - HALF_CELL_M)) if c in free]
         if not hits:
             return current
         hits.sort(key=lambda c: math.hypot(c[0] * GRID_M - keep[0], c[1] * GRID_M - keep[1]))
-        sq = cell_rect(*hits[0])
+        sq = clearance_rect(*hits[0], clearance)
         cuts = [(current[0], current[1], sq[0], current[3]), (sq[2], current[1], current[2],
                 current[3]), (current[0], current[1], current[2], sq[1]),
                 (current[0], sq[3], current[2], current[3])]

@@ -21,7 +21,7 @@ from amslam_sim.alfred_fit import (
     TOP_SLAB_M,
     FixedSpec,
     FloorPlanModel,
-    fits_height,
+    parent_spec,
 )
 from amslam_sim.alfred_rects import Rect, contains, distance, subtract_all
 from amslam_sim.alfred_rules import AlfredTables, scene_rules
@@ -35,6 +35,8 @@ from amslam_sim.shapes import GAP, block
 
 Vec3 = tuple[float, float, float]
 BASINS = ('SinkBasin', 'BathtubBasin')
+# Open containers whose contents lie on each other: an object keeps its height from the data.
+HEAPS = ('GarbageCan', 'LaundryHamper', 'BathtubBasin', 'SinkBasin')
 _TABLE_LIKE = ('Dresser', 'Desk', 'SideTable', 'TVStand', 'DiningTable', 'CoffeeTable')
 LEG_M = 0.05
 
@@ -144,14 +146,11 @@ def _size(object_type: str, yaw_deg: float) -> Vec3:
 
 
 def _parent_surface(obj: SceneObject, x: float, y: float, z: float) -> Surface | None:
-    """The surface of a receptacle an object at (x, y, z) rests on: the closest in height among
-    those under it (or the nearest one)."""
+    """The surface of a receptacle an object at (x, y, z) rests on: the nearest by height off
+    the surface plus horizontal distance to it."""
     if not obj.surfaces:
         return None
-    under = [s for s in obj.surfaces if s.x0 - 0.05 <= x <= s.x1 + 0.05
-             and s.y0 - 0.05 <= y <= s.y1 + 0.05]
-    pool = under or obj.surfaces
-    return min(pool, key=lambda s: (abs(s.z - z) + distance((s.x0, s.y0, s.x1, s.y1), x, y)))
+    return min(obj.surfaces, key=lambda s: abs(s.z - z) + distance((s.x0, s.y0, s.x1, s.y1), x, y))
 
 
 def _clamp(v: float, lo: float, hi: float) -> float:
@@ -203,21 +202,11 @@ def _support(m: _Movable, size: Vec3, placed: dict[str, SceneObject]) -> SceneOb
     return best[2] if best else None
 
 
-def _fixed_parent(m: _Movable, model: FloorPlanModel, objects: dict[str, SceneObject],
-                  tables: AlfredTables) -> SceneObject | None:
-    x, y, z = m.pos
-    best: tuple[float, str] | None = None
-    for spec in model.specs.values():
-        obj = objects.get(spec.object_id)
-        if obj is None or not obj.surfaces or not fits_height(spec, z):
-            continue
-        d = min(distance(r, x, y) for r in spec.rects)
-        if d > max(0.1, template(spec.object_type).reach_m):
-            continue
-        score = d + abs(z - spec.level)
-        if best is None or score < best[0]:
-            best = (score, spec.object_id)
-    return objects[best[1]] if best else None
+def _fixed_parent(m: _Movable, model: FloorPlanModel,
+                  objects: dict[str, SceneObject]) -> SceneObject | None:
+    spec = parent_spec(model.specs.values(), *m.pos)
+    obj = objects.get(spec.object_id) if spec is not None else None
+    return obj if obj is not None and obj.surfaces else None
 
 
 def place_movables(traj: dict[str, Any], model: FloorPlanModel, objects: dict[str, SceneObject],
@@ -231,14 +220,17 @@ def place_movables(traj: dict[str, Any], model: FloorPlanModel, objects: dict[st
         support = _support(m, size, placed)
         holder = support if support is not None and support.surfaces and \
             support.kind.movable_receptacle else None
-        parent = holder or _fixed_parent(m, model, objects, tables)
+        parent = holder or _fixed_parent(m, model, objects)
         if parent is None and support is not None:
             parent = objects.get(support.parent or '') or placed.get(support.parent or '')
         x, y, z = m.pos
         if parent is not None:
             surface = _parent_surface(parent, x, y, z)
             if surface is not None:
+                pose_z = z
                 x, y, z = _rest_on(surface, x, y, size)
+                if parent.object_type in HEAPS:  # on what else lies in it, as in the data
+                    z = max(z, min(pose_z, parent.bbox.hi[2] - size[2] / 2))
         else:
             z = max(0.0, z)
         if support is not None and holder is None:
