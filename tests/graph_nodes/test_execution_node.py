@@ -163,10 +163,11 @@ def test_navigate_search_and_pick_up(graph) -> None:
                        + ['LookDown'] * 4 + ['PickupObject'])
     pickup = fake.requests[-1]
     assert pickup[1] == APPLE_AREA[45] and pickup[2] == 45     # the oracle mask, at h* = 45
-    (request, called, sec), = fake.plans
+    (request, _called, sec), = fake.plans
     assert (request.target, request.container) == ('Apple', 'CounterTop')
     assert (request.start_row, request.start_col, request.start_rotation) == (18, 18, 0)
-    assert called > fake.map_times[sec]                  # after the map of the latest step
+    assert request.map_stamp.sec == sec                  # on the map of the latest step
+    assert list(request.blocked_rows) == []
     wp, = reply.waypoints
     assert (wp.row, wp.col, wp.rotation, wp.horizon, wp.source) == (18, 19, 90, 45,
                                                                     'instance_mask')

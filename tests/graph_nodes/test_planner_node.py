@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import time
 from collections.abc import Iterator
 from typing import Any
 
@@ -56,13 +57,17 @@ def planner(tmp_path_factory: pytest.TempPathFactory) -> Iterator[tuple[Peer, An
             peer.close()
 
 
-def plan(peer: Peer, target: str, container: str = '', start: tuple[int, int, int] = (18, 18, 0)
-         ) -> Any:
+def plan(peer: Peer, target: str, container: str = '', start: tuple[int, int, int] = (18, 18, 0),
+         map_sec: int = 5, blocked: tuple[tuple[int, int, int], ...] = ()) -> Any:
+    from builtin_interfaces.msg import Time
+
     from amslam_msgs.srv import PlanToObject
 
     return peer.call(PlanToObject, '/amslam/plan_to_object', PlanToObject.Request(
         target=target, container=container, start_row=start[0], start_col=start[1],
-        start_rotation=start[2]))
+        start_rotation=start[2], map_stamp=Time(sec=map_sec),
+        blocked_rows=[b[0] for b in blocked], blocked_cols=[b[1] for b in blocked],
+        blocked_rotations=[b[2] for b in blocked]), timeout_s=10)
 
 
 def test_large_object_plan_matches_the_core(planner) -> None:
@@ -95,13 +100,13 @@ def test_small_object_from_its_sighting(planner) -> None:
 
 @pytest.mark.parametrize('target, container, start, code, words', [
     ('Floor', '', (18, 18, 0), 'UNKNOWN_CLASS', 'unknown object class'),
-    ('', '', (18, 18, 0), 'UNKNOWN_CLASS', 'not an object class'),
+    ('', '', (18, 18, 0), 'BAD_REQUEST', 'empty target'),
     ('apple', '', (18, 18, 0), 'UNKNOWN_CLASS', 'CamelCase'),
     ('Apple', 'wall', (18, 18, 0), 'UNKNOWN_CLASS', 'wall'),
     ('Toaster', '', (18, 18, 0), 'NOT_OBSERVED', 'Toaster'),
     ('Sofa', 'None', (18, 18, 0), 'NOT_OBSERVED', 'Sofa'),
-    ('Fridge', '', (40, 2, 0), 'START_BLOCKED', 'off the'),
-    ('Fridge', '', (18, 18, 45), 'START_BLOCKED', 'multiple of 90'),
+    ('Fridge', '', (40, 2, 0), 'BAD_REQUEST', 'off the'),
+    ('Fridge', '', (18, 18, 45), 'BAD_REQUEST', 'multiple of 90'),
     ('Fridge', '', (2, 2, 0), 'START_BLOCKED', 'boxed in'),
 ])
 def test_bad_requests_answer_false_and_it_keeps_serving(planner, target: str, container: str,
@@ -112,3 +117,49 @@ def test_bad_requests_answer_false_and_it_keeps_serving(planner, target: str, co
     assert not reply.success and reply.error_code == code, (reply.error_code, reply.message)
     assert words in reply.message
     assert plan(peer, 'Fridge').success and process.poll() is None
+
+
+def test_a_map_older_than_map_stamp_is_a_timeout(planner) -> None:
+    peer, process, _ = planner
+    start = time.monotonic()
+    reply = plan(peer, 'Fridge', map_sec=6)             # the only map is of t = 5 s
+    assert not reply.success and reply.error_code == 'MAP_TIMEOUT', reply.message
+    assert time.monotonic() - start >= 1.5              # it waited (map_wait_s 2.0)
+    assert plan(peer, 'Fridge', map_sec=4).success and process.poll() is None
+
+
+def test_blocked_moves_are_avoided(planner) -> None:
+    peer, _, _ = planner
+    free = plan(peer, 'Fridge')
+    assert free.success and free.actions[0] == 'MoveAhead'
+    detour = plan(peer, 'Fridge', blocked=((18, 18, 0),))
+    assert detour.success, detour.message
+    assert len(detour.actions) > len(free.actions)
+    assert (18, 18, 0) not in moves_from((18, 18, 0), detour.actions)
+
+
+def moves_from(start: tuple[int, int, int], actions: list[str]) -> list[tuple[int, int, int]]:
+    """The states from which each MoveAhead of ``actions`` was taken."""
+    from amslam_mapping.map_frame import forward_vector
+
+    (row, col, rot), out = start, []
+    for action in actions:
+        if action == 'MoveAhead':
+            out.append((row, col, rot))
+            dr, dc = forward_vector(rot)
+            row, col = row + dr, col + dc
+        else:
+            rot = (rot + (90 if action == 'RotateRight' else -90)) % 360
+    return out
+
+
+def test_blocked_lists_of_different_lengths_are_a_bad_request(planner) -> None:
+    from builtin_interfaces.msg import Time
+
+    from amslam_msgs.srv import PlanToObject
+
+    peer, _, _ = planner
+    reply = peer.call(PlanToObject, '/amslam/plan_to_object', PlanToObject.Request(
+        target='Fridge', start_row=18, start_col=18, start_rotation=0, map_stamp=Time(sec=5),
+        blocked_rows=[18], blocked_cols=[], blocked_rotations=[0]), timeout_s=10)
+    assert not reply.success and reply.error_code == 'BAD_REQUEST' and 'lengths' in reply.message

@@ -39,11 +39,12 @@ class FakeRobot(Robot):
 
     interact: Callable[[str, str, int, FakeRobot], bool] = lambda *a: True
     plans: list[PlanOutcome] = field(default_factory=list)
-    expert: ExpertOutcome | None = None
+    expert: ExpertOutcome | list[ExpertOutcome] | None = None
     blocked: set[tuple[int, int]] = field(default_factory=set)
     s: RobotState = field(default_factory=lambda: RobotState(0.0, 0.0, 0, 30))
     actions: list[str] = field(default_factory=list)
     plan_calls: list[tuple[str, str, MapPose]] = field(default_factory=list)
+    blocked_calls: list[tuple[tuple[int, int, int], ...]] = field(default_factory=list)
     expert_calls: list[tuple[int, int, bool, int]] = field(default_factory=list)
     masks_of: dict[str, str] = field(default_factory=dict)  # action index -> mask type
 
@@ -78,14 +79,18 @@ class FakeRobot(Robot):
         self.s = s
         return StepOutcome(ok, 'ok' if ok else f'{action} failed', s)
 
-    def plan(self, target: str, container: str, start: MapPose) -> PlanOutcome:
+    def plan(self, target: str, container: str, start: MapPose,
+             blocked: tuple[tuple[int, int, int], ...] = ()) -> PlanOutcome:
         self.plan_calls.append((target, container, start))
+        self.blocked_calls.append(tuple(blocked))
         return self.plans[min(len(self.plan_calls), len(self.plans)) - 1]
 
     def expert_navigation(self, subgoal_index: int, displacement_cells: int,
                           random_horizon: bool, seed: int) -> ExpertOutcome:
         self.expert_calls.append((subgoal_index, displacement_cells, random_horizon, seed))
         assert self.expert is not None
+        if isinstance(self.expert, list):
+            return self.expert[min(len(self.expert_calls), len(self.expert)) - 1]
         return self.expert
 
 
@@ -212,6 +217,7 @@ def test_failed_move_replans_from_where_the_agent_is() -> None:
     result = phase(robot, {'Apple': {30: 9}}).run([GOTO_APPLE])
     assert robot.actions[:4] == ['MoveAhead', 'MoveAhead', 'RotateRight', 'MoveAhead']
     assert robot.plan_calls[1][2] == MapPose(17, 18, 0)   # re-planned after one cell ahead
+    assert robot.blocked_calls == [(), ((17, 18, 0),)]    # around the move found blocked
     assert result.subgoals_completed == 1 and 're-planning' in result.log[0]
     assert len(result.waypoints) == 1
 
@@ -269,7 +275,8 @@ def test_config_rejects_unknown_switches() -> None:
 
 
 def test_robot_error_ends_the_phase_with_the_log_so_far() -> None:
-    def broken_plan(target: str, container: str, start: MapPose) -> PlanOutcome:
+    def broken_plan(target: str, container: str, start: MapPose,
+                    blocked: tuple[tuple[int, int, int], ...] = ()) -> PlanOutcome:
         raise RobotError('/amslam/plan_to_object did not answer within 10.0 s')
 
     robot = FakeRobot(interact=lambda *a: True)
@@ -278,3 +285,55 @@ def test_robot_error_ends_the_phase_with_the_log_so_far() -> None:
     assert result.stop_reason == 'error' and result.subgoals_completed == 1
     assert len(result.log) == 2 and 'error: /amslam/plan_to_object did not answer' in (
         result.log[1])
+
+
+class PositionMasks(MaskSource):
+    """Masks by object type that show only while ``visible(type, robot)`` holds."""
+
+    def __init__(self, robot: FakeRobot, visible: Callable[[str, FakeRobot], bool]) -> None:
+        super().__init__()
+        self.robot, self.visible = robot, visible
+        self.queries: list[tuple[str, str]] = []
+
+    def mask(self, object_type: str, prefer_object_id: str = '') -> Detection | None:
+        self.queries.append((object_type, prefer_object_id))
+        if not self.visible(object_type, self.robot):
+            self.last_message = f'no {object_type} visible'
+            return None
+        m = np.zeros((20, 20), dtype=bool)
+        m[:4] = True
+        return Detection(object_type, m, 1.0, prefer_object_id or f'{object_type}|1')
+
+
+def test_expert_navigation_again_between_the_actions_of_a_subgoal() -> None:
+    """The cabinet the expert opened hides the bowl from the pose it chose: after the Open,
+    the expert's navigation from there leads to where the bowl can be taken."""
+    routes = [ExpertOutcome(True, 'ok', ('RotateRight',), 0.0, 0.0, 90, 30),
+              ExpertOutcome(True, 'ok', ('MoveAhead',), 0.25, 0.0, 90, 30)]
+    robot = FakeRobot(expert=routes)
+    masks = PositionMasks(robot, lambda t, r: t == 'Cabinet' or r.s.x > 0.1)
+    goto = Subgoal(0, 'GotoLocation', 'Bowl', 'Cabinet', object_ids=('Cabinet|4',))
+    pick = Subgoal(1, 'PickupObject', 'Bowl', 'Cabinet', object_ids=('Bowl|2',))
+    result = ExecutionPhase(robot, masks, OracleInteractionPolicy(),
+                            ExecutionConfig(navigation='expert')).run([goto, pick])
+    assert robot.actions == ['RotateRight', 'OpenObject', 'MoveAhead', 'PickupObject',
+                             'CloseObject']
+    assert robot.expert_calls == [(0, 0, False, 0), (0, 0, False, 0)]
+    assert ('Bowl', 'Bowl|2') in masks.queries and ('Cabinet', 'Cabinet|4') in masks.queries
+    assert result.subgoals_completed == 2 and 'ORACLE expert re-navigation' in result.log[1]
+
+
+def test_no_expert_navigation_again_for_a_first_action_or_with_the_planner() -> None:
+    route = ExpertOutcome(True, 'ok', ('MoveAhead',), 0.25, 0.0, 0, 30)
+    robot = FakeRobot(expert=route)
+    masks = PositionMasks(robot, lambda t, r: False)
+    pick = Subgoal(1, 'PickupObject', 'Bowl', object_ids=('Bowl|2',))
+    ExecutionPhase(robot, masks, OracleInteractionPolicy(),
+                   ExecutionConfig(navigation='expert')).run([GOTO_APPLE, pick])
+    assert robot.expert_calls == [(0, 0, False, 0)]    # the first action's pose is the expert's
+    planner = FakeRobot(plans=[PlanOutcome(True, 'ok', '', WP, ())])
+    hidden = PositionMasks(planner, lambda t, r: t == 'Cabinet')
+    goto = Subgoal(0, 'GotoLocation', 'Bowl', 'Cabinet', object_ids=('Cabinet|4',))
+    result = ExecutionPhase(planner, hidden, OracleInteractionPolicy(), ExecutionConfig()).run(
+        [goto, replace(pick, container='Cabinet')])
+    assert planner.expert_calls == [] and result.subgoals_completed == 1

@@ -74,6 +74,38 @@ def test_parser_subgoals_take_objects_from_the_context() -> None:
         'PickupObject Apple')
 
 
+def test_planned_instances_decide_what_is_opened() -> None:
+    def plan(sg: Subgoal, lead: str) -> list[tuple[str, str, str]]:
+        ctx = InteractionContext(nav_target=sg.target, nav_container=sg.container,
+                                 nav_object_ids=(lead,))
+        return [(s.action, s.object_type, s.object_id) for s in POLICY.plan(sg, ctx)]
+
+    bowl = Subgoal(1, 'PickupObject', 'Bowl', 'Cabinet', object_ids=('Bowl|2',))
+    # the expert went to open Cabinet|4 (its first action there): that cabinet, not any
+    assert plan(bowl, 'Cabinet|4') == [('OpenObject', 'Cabinet', 'Cabinet|4'),
+                                       ('PickupObject', 'Bowl', 'Bowl|2'),
+                                       ('CloseObject', 'Cabinet', 'Cabinet|4')]
+    # the expert went to the bowl itself: the cabinet is open already, nothing to open
+    assert plan(bowl, 'Bowl|2') == [('PickupObject', 'Bowl', 'Bowl|2')]
+    put = Subgoal(3, 'PutObject', 'Cup', receptacle='Drawer', object_ids=('Cup|1', 'Drawer|9'))
+    assert plan(put, 'Drawer|9') == [('OpenObject', 'Drawer', 'Drawer|9'),
+                                     ('PutObject', 'Drawer', 'Drawer|9'),
+                                     ('CloseObject', 'Drawer', 'Drawer|9')]
+    on_table = Subgoal(3, 'PutObject', 'Cup', receptacle='Mug', object_ids=('Cup|1', 'Mug|5'))
+    assert plan(on_table, 'Cabinet|4') == [('OpenObject', 'Cabinet', 'Cabinet|4'),
+                                           ('PutObject', 'Mug', 'Mug|5'),
+                                           ('CloseObject', 'Cabinet', 'Cabinet|4')]
+    heat = Subgoal(3, 'HeatObject', 'Bowl', receptacle='Microwave',
+                   object_ids=('Bowl|2', 'Microwave|3'))
+    steps_ = POLICY.plan(heat, InteractionContext(nav_object_ids=('Microwave|3',)))
+    assert {s.object_id for s in steps_ if s.object_type == 'Microwave'} == {'Microwave|3'}
+    assert [s.object_id for s in steps_ if s.action == 'PickupObject'] == ['Bowl|2']
+    clean = Subgoal(3, 'CleanObject', 'Mug', receptacle='SinkBasin',
+                    object_ids=('Mug|1', 'SinkBasin|2', 'Faucet|3'))
+    assert [s.object_id for s in POLICY.plan(clean, InteractionContext())] == [
+        'SinkBasin|2', 'Faucet|3', 'Faucet|3', 'Mug|1']
+
+
 def test_plan_errors() -> None:
     with pytest.raises(InteractionPlanError, match='not an interaction'):
         POLICY.plan(Subgoal(0, 'GotoLocation', 'Apple'), InteractionContext())

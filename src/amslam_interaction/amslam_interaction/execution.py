@@ -3,16 +3,19 @@
 For every subgoal in order:
 
 - **Navigation** (GotoLocation), ``navigation='planner'``: ask the planner for a waypoint and the
-  Dijkstra actions from the current map pose (the robot waits for the map of the latest step),
-  execute them (a failed MoveAhead re-plans from where the agent is, at most ``max_replans``
-  times), then decide the horizon: ``horizon_strategy='search'`` sweeps {60, 45, 30, 15, 0, -15}
-  and settles on the horizon with the largest target mask of confidence > 0.8 (the container's
-  when the target is never seen; 30 when nothing is), ``'random'`` draws one horizon from
+  Dijkstra actions from the current map pose (on the map of the latest step), execute them (a
+  failed MoveAhead re-plans from where the agent is, at most ``max_replans`` times, and every
+  MoveAhead found blocked this phase is a transition the path must avoid), then decide the
+  horizon: ``horizon_strategy='search'`` sweeps {60, 45, 30, 15, 0, -15} and settles on the
+  horizon with the largest target mask of confidence > 0.8 (the container's when the target is
+  never seen; 30 when nothing is), ``'random'`` draws one horizon from
   {60, ..., -30} with a seeded RNG (no search, no backtracking).
   ``navigation='expert'`` (ORACLE) executes the simulator expert's actions to the subgoal's
   interaction pose (optionally displaced / at a random horizon) and keeps its final horizon:
   the expert's pose is the whole point of the "GT navigation" variants, so there is no search
-  and no backtracking.
+  and no backtracking. The expert also moves between the actions of an interaction subgoal: an
+  action after a subgoal's first that cannot be done where the agent stands is retried once
+  after the expert's navigation from there (unperturbed).
 - **Interaction**: the interaction policy turns the subgoal into low-level actions with the
   object type of each mask; each is executed with the mask source's mask. When one fails (or no
   mask is to be had), the agent backtracks to the next horizon of h*, h*+15, h*-15 (clipped)
@@ -130,8 +133,10 @@ class Robot(ABC):
         """Execute one action (interactions with a ``bool [H, W]`` mask)."""
 
     @abstractmethod
-    def plan(self, target: str, container: str, start: MapPose) -> PlanOutcome:
-        """Waypoint and actions for a target class, on the map of the latest step."""
+    def plan(self, target: str, container: str, start: MapPose,
+             blocked: Sequence[tuple[int, int, int]] = ()) -> PlanOutcome:
+        """Waypoint and actions for a target class, on the map of the latest step, avoiding
+        the MoveAhead transitions ``(row, col, rot)`` in ``blocked``."""
 
     @abstractmethod
     def expert_navigation(self, subgoal_index: int, displacement_cells: int,
@@ -202,6 +207,8 @@ class _NavigationContext:
     target: str = ''
     container: str = ''
     tries: list[int] = field(default_factory=list)
+    object_ids: tuple[str, ...] = ()
+    index: int = -1
 
 
 class ExecutionPhase:
@@ -217,6 +224,8 @@ class ExecutionPhase:
         self._notes: list[str] = []
         self._nav = _NavigationContext()
         self._waypoints: list[WaypointInfo] = []
+        self._blocked: list[tuple[int, int, int]] = []
+        self._last_action = ''
 
     # -- the phase ------------------------------------------------------------------------------
     def run(self, subgoals: Sequence[Subgoal]) -> ExecutionResult:
@@ -224,6 +233,7 @@ class ExecutionPhase:
         self.rng = np.random.default_rng(self.config.seed)
         self._nav = _NavigationContext()
         self._waypoints = []
+        self._blocked = []
         result = ExecutionResult(DONE, len(subgoals), 0)
         for sg in subgoals:
             self._notes = []
@@ -272,6 +282,7 @@ class ExecutionPhase:
 
     def _step(self, action: str, mask: np.ndarray | None = None) -> StepOutcome:
         self._check_budget()
+        self._last_action = action
         return self.robot.step(action, mask)
 
     def _run_actions(self, actions: Sequence[str]) -> StepOutcome | None:
@@ -290,7 +301,8 @@ class ExecutionPhase:
 
     # -- navigation -----------------------------------------------------------------------------
     def _navigate(self, sg: Subgoal) -> bool:
-        self._nav = _NavigationContext(sg.target, sg.container)
+        self._nav = _NavigationContext(sg.target, sg.container, object_ids=sg.object_ids,
+                                       index=sg.index)
         if self.config.navigation == 'expert':
             arrived = self._navigate_expert(sg)
         else:
@@ -330,7 +342,8 @@ class ExecutionPhase:
             return False
         waypoint: WaypointInfo | None = None
         for attempt in range(self.config.max_replans + 1):
-            plan = self.robot.plan(sg.target, sg.container, self.robot.map_pose())
+            plan = self.robot.plan(sg.target, sg.container, self.robot.map_pose(),
+                                   tuple(self._blocked))
             if not plan.success:
                 self._note(f'plan failed: {plan.error_code}: {plan.message}')
                 return False
@@ -340,8 +353,11 @@ class ExecutionPhase:
             failed = self._run_actions(plan.actions)
             if failed is None:
                 break
-            self._note(f'move failed at {tuple(self.robot.map_pose())}: {failed.message}'
-                       + ('; re-planning' if attempt < self.config.max_replans else ''))
+            here = self.robot.map_pose()
+            if self._last_action == 'MoveAhead':
+                self._blocked.append((int(here.row), int(here.col), int(here.rot)))
+            self._note(f'move failed at {tuple(here)}: {failed.message}'
+                       + ('; re-planning around it' if attempt < self.config.max_replans else ''))
         else:
             self._note(f'gave up after {self.config.max_replans} re-plans')
             self._record(waypoint, HORIZON_UNKNOWN)
@@ -399,7 +415,8 @@ class ExecutionPhase:
 
     def _interact(self, sg: Subgoal) -> bool:
         s = self.robot.state()
-        ctx = InteractionContext(s.held_type, s.held_id, self._nav.target, self._nav.container)
+        ctx = InteractionContext(s.held_type, s.held_id, self._nav.target, self._nav.container,
+                                 self._nav.object_ids)
         try:
             steps = self.policy.plan(sg, ctx)
         except InteractionPlanError as err:
@@ -419,15 +436,46 @@ class ExecutionPhase:
 
     def _run_steps(self, steps: Sequence[InteractionStep], start: int, ctx: InteractionContext,
                    horizon: int) -> int:
-        """Execute ``steps[start:]``; the index of the first that failed (len if none did)."""
-        for k in range(start, len(steps)):
-            st = steps[k]
-            det = self.masks.mask(st.object_type, ctx.held_id if st.reacquire else '')
-            if det is None:
-                self._note(f'h {horizon}: no {st.object_type} mask ({self.masks.last_message})')
+        """Execute ``steps[start:]``; the index of the first that failed (len if none did).
+
+        With ``navigation='expert'`` a step after the first that cannot be done where the agent
+        stands is tried once more after the expert's navigation from here (the expert moves
+        between the actions of a subgoal too, e.g. to take a bowl out of the cabinet it opened).
+        """
+        renavigated: set[int] = set()
+        k = start
+        while k < len(steps):
+            if self._try_step(steps[k], ctx, horizon):
+                k += 1
+                continue
+            if k == 0 or k in renavigated or not self._renavigate():
                 return k
-            out = self._step(st.action, det.mask)
-            if not out.success:
-                self._note(f'h {horizon}: {st} failed: {out.message}')
-                return k
+            renavigated.add(k)
         return len(steps)
+
+    def _try_step(self, st: InteractionStep, ctx: InteractionContext, horizon: int) -> bool:
+        det = self.masks.mask(st.object_type, st.object_id or (ctx.held_id if st.reacquire
+                                                               else ''))
+        if det is None:
+            self._note(f'h {horizon}: no {st.object_type} mask ({self.masks.last_message})')
+            return False
+        out = self._step(st.action, det.mask)
+        if not out.success:
+            self._note(f'h {horizon}: {st} failed: {out.message}')
+        return out.success
+
+    def _renavigate(self) -> bool:
+        """ORACLE (expert navigation only): the expert's route from the current state to the
+        interaction pose of the last navigation subgoal; True if it moved the agent there."""
+        if self.config.navigation != 'expert' or self._nav.index < 0:
+            return False
+        route = self.robot.expert_navigation(self._nav.index, 0, False,
+                                             self.config.seed + self._nav.index)
+        if not route.success or not route.actions:
+            self._note('ORACLE expert re-navigation: '
+                       + (route.message if not route.success else 'already there'))
+            return False
+        failed = self._run_actions(route.actions)
+        self._note(f'ORACLE expert re-navigation: {len(route.actions)} actions'
+                   + (f', {failed.message}' if failed is not None else ''))
+        return failed is None

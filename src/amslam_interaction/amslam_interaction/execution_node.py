@@ -3,26 +3,29 @@
 Service ``/amslam/execution/run`` (Execute) runs :class:`amslam_interaction.execution.
 ExecutionPhase` over the current episode: subgoals from ``/sim/gt/subgoals`` (ORACLE) or from
 ``/amslam/parse_instruction`` on the task's instructions; navigation through
-``/amslam/plan_to_object`` (after the map of the latest step has arrived) and the horizon search,
-or through ``/sim/gt/expert_navigation`` (ORACLE); interactions from the interaction policy
-(``oracle``: ALFRED's expert decomposition) with masks from ``/sim/gt/object_mask`` (ORACLE);
-every action through ``/sim/step``. The response has one log line per subgoal and the waypoints
-used (their horizon as decided on arrival).
+``/amslam/plan_to_object`` (on the map of the latest step: the request's ``map_stamp``; the
+MoveAhead transitions found blocked this phase in ``blocked_*``) and the horizon search, or
+through ``/sim/gt/expert_navigation`` (ORACLE); interactions from the interaction policy
+(``oracle``: ALFRED's expert decomposition, with the subgoals' planned instances) with masks
+from ``/sim/gt/object_mask`` (ORACLE); every action through ``/sim/step``. The response has one
+log line per subgoal and the waypoints used (their horizon as decided on arrival).
 
-Per agent step: one ``/sim/step`` call; before each plan, a wait for ``/amslam/semantic_map``
-with the stamp of the latest step; during the horizon search and before each interaction, one
-``/sim/gt/object_mask`` call per object type.
+Per agent step: one ``/sim/step`` call; per plan, one ``/amslam/plan_to_object`` call (the
+planner waits for the map of ``map_stamp``); during the horizon search and before each
+interaction, one ``/sim/gt/object_mask`` call per object type (the planned instance preferred).
 
 Parameters: ``navigation`` (``planner`` | ``expert``), ``expert_displacement_cells`` (0),
 ``expert_random_horizon`` (false), ``horizon_strategy`` (``search`` | ``random``),
 ``subgoal_source`` (``oracle`` | ``parser``), ``interaction_policy`` (``oracle``), ``seed`` (0),
-``max_steps`` (1000), ``max_failures`` (10), ``service_timeout_s`` (10.0), ``map_wait_s`` (5.0).
+``max_steps`` (1000), ``max_failures`` (10), ``service_timeout_s`` (10.0), ``state_wait_s`` (5.0:
+how long a run waits for the first agent state).
 """
 
 from __future__ import annotations
 
 import threading
 import time
+from collections.abc import Sequence
 from typing import Any
 
 import numpy as np
@@ -30,7 +33,7 @@ import rclpy
 from rclpy.callback_groups import MutuallyExclusiveCallbackGroup
 from rclpy.executors import ExternalShutdownException, MultiThreadedExecutor, SingleThreadedExecutor
 from rclpy.node import Node
-from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
+from rclpy.qos import QoSProfile, ReliabilityPolicy
 from sensor_msgs.msg import Image
 
 from amslam_common.calls import ServiceTimeoutError, call, wait_for_service
@@ -62,7 +65,7 @@ from amslam_interaction.subgoal_source import (
 from amslam_mapping.episode_start import EpisodeStart, NoEpisodeStartError
 from amslam_mapping.map_frame import MapPose, WorldPose
 from amslam_mapping.stamp_grouping import stamp_key
-from amslam_msgs.msg import AgentState, SemanticMap
+from amslam_msgs.msg import AgentState
 from amslam_msgs.msg import Waypoint as WaypointMsg
 from amslam_msgs.srv import (
     Execute,
@@ -75,8 +78,6 @@ from amslam_msgs.srv import (
 )
 
 STEP_QOS = QoSProfile(depth=50, reliability=ReliabilityPolicy.RELIABLE)
-LATCHED_QOS = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
-                         durability=DurabilityPolicy.TRANSIENT_LOCAL)
 SERVICE = '/amslam/execution/run'
 SUBGOAL_SOURCES = ('oracle', 'parser')
 INTERACTION_POLICIES = ('oracle',)
@@ -145,6 +146,7 @@ class NodeRobot(Robot):
         self.calls = node.calls
         self._state = robot_state(first)
         self._key = _key(first.header)
+        self._stamp = first.header.stamp
 
     def state(self) -> RobotState:
         return self._state
@@ -156,14 +158,17 @@ class NodeRobot(Robot):
         image = Image() if mask is None else to_image_msg(np.asarray(mask, dtype=bool), 'mono8')
         reply = self.calls(Step, '/sim/step', Step.Request(action=action, mask=image))
         self._state = robot_state(reply.state)
-        self._key = max(self._key, _key(reply.state.header))
+        if _key(reply.state.header) > self._key:
+            self._key, self._stamp = _key(reply.state.header), reply.state.header.stamp
         return StepOutcome(bool(reply.success), reply.message, self._state)
 
-    def plan(self, target: str, container: str, start: MapPose) -> PlanOutcome:
-        self.node.wait_for_map(self._key)
+    def plan(self, target: str, container: str, start: MapPose,
+             blocked: Sequence[tuple[int, int, int]] = ()) -> PlanOutcome:
         reply = self.calls(PlanToObject, '/amslam/plan_to_object', PlanToObject.Request(
             target=target, container=container, start_row=int(start.row),
-            start_col=int(start.col), start_rotation=int(start.rot)))
+            start_col=int(start.col), start_rotation=int(start.rot), map_stamp=self._stamp,
+            blocked_rows=[int(b[0]) for b in blocked], blocked_cols=[int(b[1]) for b in blocked],
+            blocked_rotations=[int(b[2]) for b in blocked]))
         if not reply.success:
             return PlanOutcome(False, reply.message, reply.error_code)
         wp = reply.waypoint
@@ -199,7 +204,7 @@ class ExecutionNode(Node):
         self.subgoal_source = str(self.declare_parameter('subgoal_source', 'oracle').value)
         self.policy_name = str(self.declare_parameter('interaction_policy', 'oracle').value)
         timeout_s = float(self.declare_parameter('service_timeout_s', 10.0).value)
-        self.map_wait_s = float(self.declare_parameter('map_wait_s', 5.0).value)
+        self.state_wait_s = float(self.declare_parameter('state_wait_s', 5.0).value)
         if self.subgoal_source not in SUBGOAL_SOURCES:
             raise ValueError(f"subgoal_source '{self.subgoal_source}' is not one of "
                              f"{', '.join(SUBGOAL_SOURCES)}")
@@ -209,11 +214,8 @@ class ExecutionNode(Node):
         self._cv = threading.Condition()
         self._episode = EpisodeStart()
         self._latest: AgentState | None = None
-        self._map_key = -1
         topics = MutuallyExclusiveCallbackGroup()
         self.create_subscription(AgentState, '/amslam/agent_state', self._on_state, STEP_QOS,
-                                 callback_group=topics)
-        self.create_subscription(SemanticMap, '/amslam/semantic_map', self._on_map, LATCHED_QOS,
                                  callback_group=topics)
         self.calls = ServiceCaller(self, timeout_s, USED_SERVICES)
         self.masks = OracleMaskSource(self._fetch_mask)
@@ -237,11 +239,6 @@ class ExecutionNode(Node):
                 self._latest = msg
             self._cv.notify_all()
 
-    def _on_map(self, msg: SemanticMap) -> None:
-        with self._cv:
-            self._map_key = max(self._map_key, _key(msg.header))
-            self._cv.notify_all()
-
     def to_map(self, world: WorldPose) -> MapPose:
         with self._cv:
             return self._episode.to_map(world)
@@ -255,12 +252,6 @@ class ExecutionNode(Node):
                     return False
                 self._cv.wait(remaining)
             return True
-
-    def wait_for_map(self, key: int) -> None:
-        """Block until the semantic map of stamp ``key`` (or later) has arrived."""
-        if not self._wait(lambda: self._map_key >= key, self.map_wait_s):
-            raise RobotError(f'no semantic map of the latest step within {self.map_wait_s:.1f}'
-                             ' s (is mapping_node running?)')
 
     # -- services used --------------------------------------------------------------------------
     def _fetch_mask(self, object_type: str, prefer_object_id: str) -> MaskReply:
@@ -301,7 +292,7 @@ class ExecutionNode(Node):
         return response
 
     def _execute(self, request: Execute.Request, response: Execute.Response) -> None:
-        if not self._wait(lambda: self._latest is not None, self.map_wait_s):
+        if not self._wait(lambda: self._latest is not None, self.state_wait_s):
             raise RobotError('no agent state received (is sim_node up and reset?)')
         with self._cv:
             first = self._latest

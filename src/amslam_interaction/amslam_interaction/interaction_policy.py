@@ -6,8 +6,13 @@ current view to low-level actions and masks. Until it exists, :class:`OracleInte
 OpenObject Microwave, PutObject Microwave, CloseObject Microwave, ToggleObjectOn Microwave,
 ToggleObjectOff Microwave, OpenObject Microwave, PickupObject <object>, CloseObject Microwave;
 ALFRED plans OpenObject / CloseObject around putting into, and picking up from, an openable
-receptacle. Masks come from a :class:`MaskSource`; :class:`OracleMaskSource` (ORACLE) returns the
-simulator's ground-truth mask of the object type (``/sim/gt/object_mask``).
+receptacle. With the oracle subgoals' ``object_ids`` (the instances the expert planned) every
+step names its instance, and the receptacle to open is the one the expert opened: the instance
+the preceding navigation's pose is for, when that is a closed openable other than the object
+(the Cabinet that hides the Bowl). Without ids (parser subgoals) the types decide, as above.
+Masks come from a :class:`MaskSource`; :class:`OracleMaskSource` (ORACLE) returns the
+simulator's ground-truth mask of the preferred instance, else of the largest visible instance
+of the type (``/sim/gt/object_mask``).
 """
 
 from __future__ import annotations
@@ -38,12 +43,14 @@ class InteractionStep:
     """One low-level interaction: the action and the object type its mask should cover.
 
     ``reacquire``: pick up again the object held when the subgoal started (after a Put into an
-    appliance), so its mask is asked for that instance first.
+    appliance), so its mask is asked for that instance first. ``object_id``: the instance whose
+    mask is asked for first (ORACLE ids; empty: any instance of the type).
     """
 
     action: str
     object_type: str
     reacquire: bool = False
+    object_id: str = ''
 
     def __str__(self) -> str:
         return f'{self.action} {self.object_type}'
@@ -57,6 +64,7 @@ class InteractionContext:
     held_id: str = ''
     nav_target: str = ''
     nav_container: str = ''
+    nav_object_ids: tuple[str, ...] = ()
 
 
 class InteractionPolicy(ABC):
@@ -75,11 +83,30 @@ def is_openable(object_type: str) -> bool:
     return kind is not None and kind.openable
 
 
-def _around_openable(receptacle: str, steps: list[InteractionStep]) -> list[InteractionStep]:
+def type_of_id(object_id: str) -> str:
+    """The object type of an ALFRED objectId (``Cabinet|+0.26|+4.62|+0.43`` -> Cabinet)."""
+    return object_id.split('|', 1)[0]
+
+
+def _around_openable(receptacle: str, steps: list[InteractionStep],
+                     receptacle_id: str = '') -> list[InteractionStep]:
     if not is_openable(receptacle):
         return steps
-    return [InteractionStep('OpenObject', receptacle), *steps,
-            InteractionStep('CloseObject', receptacle)]
+    return [InteractionStep('OpenObject', receptacle, object_id=receptacle_id), *steps,
+            InteractionStep('CloseObject', receptacle, object_id=receptacle_id)]
+
+
+def _nth_id(subgoal: Subgoal, k: int) -> str:
+    return subgoal.object_ids[k] if len(subgoal.object_ids) > k else ''
+
+
+def opened_first(context: InteractionContext, object_id: str) -> str:
+    """The closed openable the expert opened before acting on ``object_id``: the instance the
+    last navigation's pose is for, when it is an openable other than the object ('' if none)."""
+    lead = context.nav_object_ids[0] if context.nav_object_ids else ''
+    if lead and lead != object_id and is_openable(type_of_id(lead)):
+        return lead
+    return ''
 
 
 class OracleInteractionPolicy(InteractionPolicy):
@@ -87,7 +114,10 @@ class OracleInteractionPolicy(InteractionPolicy):
 
     Objects come from the subgoal's own fields, else from the context: the object of a Pickup
     / Slice / Toggle is the last navigation target, the receptacle of a Put is the last
-    navigation target, the object of Heat / Cool / Clean / Put is the held one.
+    navigation target, the object of Heat / Cool / Clean / Put is the held one. With ORACLE
+    ``object_ids`` each step prefers its planned instance, and a Pickup / Slice / Put opens
+    (and closes again) what the expert opened first (:func:`opened_first`) instead of
+    guessing from the container type.
     """
 
     name = 'oracle'
@@ -112,47 +142,65 @@ class OracleInteractionPolicy(InteractionPolicy):
 
     def _pickup(self, sg: Subgoal, ctx: InteractionContext) -> list[InteractionStep]:
         obj = self._need(sg.target or ctx.nav_target, 'object to pick up', sg)
-        container = sg.container or (ctx.nav_container if ctx.nav_target == obj else '')
-        return _around_openable(container, [InteractionStep('PickupObject', obj)])
+        return self._hidden(sg, ctx, InteractionStep('PickupObject', obj,
+                                                     object_id=_nth_id(sg, 0)))
+
+    def _hidden(self, sg: Subgoal, ctx: InteractionContext,
+                step: InteractionStep) -> list[InteractionStep]:
+        """``step`` on an object that may stand in an openable: wrapped in Open / Close."""
+        if step.object_id and ctx.nav_object_ids:
+            hider = opened_first(ctx, step.object_id)
+            return _around_openable(type_of_id(hider), [step], hider) if hider else [step]
+        container = sg.container or (ctx.nav_container if ctx.nav_target == step.object_type
+                                     else '')
+        return _around_openable(container, [step])
 
     def _put(self, sg: Subgoal, ctx: InteractionContext) -> list[InteractionStep]:
         receptacle = sg.receptacle or ctx.nav_target
         receptacle = self._need(receptacle, 'receptacle to put into', sg)
-        return _around_openable(receptacle, [InteractionStep('PutObject', receptacle)])
+        recep_id = _nth_id(sg, 1)
+        steps = _around_openable(receptacle, [InteractionStep('PutObject', receptacle,
+                                                              object_id=recep_id)], recep_id)
+        hider = opened_first(ctx, recep_id) if recep_id else ''
+        return _around_openable(type_of_id(hider), steps, hider) if hider else steps
 
     def _held_object(self, sg: Subgoal, ctx: InteractionContext) -> str:
         return self._need(sg.target or ctx.held_type, 'object (nothing held)', sg)
 
-    def _heat(self, sg: Subgoal, ctx: InteractionContext) -> list[InteractionStep]:
+    def _appliance(self, sg: Subgoal, ctx: InteractionContext, appliance: str,
+                   between: list[str]) -> list[InteractionStep]:
+        """Open, Put, Close, ``between`` (on the appliance), Open, Pickup the object, Close."""
         obj = self._held_object(sg, ctx)
-        m = MICROWAVE
-        return [InteractionStep('OpenObject', m), InteractionStep('PutObject', m),
-                InteractionStep('CloseObject', m), InteractionStep('ToggleObjectOn', m),
-                InteractionStep('ToggleObjectOff', m), InteractionStep('OpenObject', m),
-                InteractionStep('PickupObject', obj, reacquire=True),
-                InteractionStep('CloseObject', m)]
+        a_id, obj_id = _nth_id(sg, 1), _nth_id(sg, 0)
+        on_appliance = ['OpenObject', 'PutObject', 'CloseObject', *between, 'OpenObject']
+        return [*(InteractionStep(action, appliance, object_id=a_id) for action in on_appliance),
+                InteractionStep('PickupObject', obj, reacquire=True, object_id=obj_id),
+                InteractionStep('CloseObject', appliance, object_id=a_id)]
+
+    def _heat(self, sg: Subgoal, ctx: InteractionContext) -> list[InteractionStep]:
+        return self._appliance(sg, ctx, MICROWAVE, ['ToggleObjectOn', 'ToggleObjectOff'])
 
     def _cool(self, sg: Subgoal, ctx: InteractionContext) -> list[InteractionStep]:
-        obj = self._held_object(sg, ctx)
-        f = FRIDGE
-        return [InteractionStep('OpenObject', f), InteractionStep('PutObject', f),
-                InteractionStep('CloseObject', f), InteractionStep('OpenObject', f),
-                InteractionStep('PickupObject', obj, reacquire=True),
-                InteractionStep('CloseObject', f)]
+        return self._appliance(sg, ctx, FRIDGE, [])
 
     def _clean(self, sg: Subgoal, ctx: InteractionContext) -> list[InteractionStep]:
         obj = self._held_object(sg, ctx)
-        return [InteractionStep('PutObject', SINK), InteractionStep('ToggleObjectOn', FAUCET),
-                InteractionStep('ToggleObjectOff', FAUCET),
-                InteractionStep('PickupObject', obj, reacquire=True)]
+        sink, faucet = _nth_id(sg, 1), _nth_id(sg, 2)
+        return [InteractionStep('PutObject', SINK, object_id=sink),
+                InteractionStep('ToggleObjectOn', FAUCET, object_id=faucet),
+                InteractionStep('ToggleObjectOff', FAUCET, object_id=faucet),
+                InteractionStep('PickupObject', obj, reacquire=True, object_id=_nth_id(sg, 0))]
 
     def _slice(self, sg: Subgoal, ctx: InteractionContext) -> list[InteractionStep]:
         obj = self._need(sg.target or ctx.nav_target, 'object to slice', sg)
-        return [InteractionStep('SliceObject', obj)]
+        step = InteractionStep('SliceObject', obj, object_id=_nth_id(sg, 0))
+        if not step.object_id:
+            return [step]
+        return self._hidden(sg, ctx, step)
 
     def _toggle(self, sg: Subgoal, ctx: InteractionContext) -> list[InteractionStep]:
         obj = self._need(sg.target or ctx.nav_target, 'object to toggle', sg)
-        return [InteractionStep('ToggleObjectOn', obj)]
+        return [InteractionStep('ToggleObjectOn', obj, object_id=_nth_id(sg, 0))]
 
 
 # --------------------------------------------------------------------------------- masks

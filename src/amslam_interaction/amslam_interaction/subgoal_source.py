@@ -38,6 +38,9 @@ class Subgoal:
         receptacle: PutObject: where the held object goes ('' when the source does not say).
         instruction: the step-by-step instruction.
         source: ``oracle`` or ``parser``.
+        object_ids: ORACLE only: the instances the expert planned (target first; for a
+            navigation subgoal, the instance its interaction pose is for); empty from the
+            parser.
     """
 
     index: int
@@ -47,6 +50,7 @@ class Subgoal:
     receptacle: str = ''
     instruction: str = ''
     source: str = 'oracle'
+    object_ids: tuple[str, ...] = ()
 
     @property
     def is_navigation(self) -> bool:
@@ -70,7 +74,8 @@ def subgoal_from_msg(msg: Any) -> Subgoal:
     """A Subgoal from an amslam_msgs/Subgoal (duck-typed)."""
     return Subgoal(int(msg.index), str(msg.type), str(msg.target).strip(),
                    _container(str(msg.container)), str(msg.receptacle).strip(),
-                   str(msg.instruction), str(msg.source) or 'oracle')
+                   str(msg.instruction), str(msg.source) or 'oracle',
+                   tuple(str(i) for i in getattr(msg, 'object_ids', ()) if str(i)))
 
 
 class SubgoalSource(ABC):

@@ -29,7 +29,8 @@ def free_cells(navigable: np.ndarray, visited: Iterable[tuple[int, int]] = (),
     return free
 
 
-def start_boxed_in(free: np.ndarray, start: MapPose | tuple[int, int, int]) -> bool:
+def start_boxed_in(free: np.ndarray, start: MapPose | tuple[int, int, int],
+                   blocked: Collection[tuple[int, int, int]] = ()) -> bool:
     """True when the agent at ``start`` can reach no other cell (every way out is blocked).
 
     The planner answers START_BLOCKED then rather than NO_PATH: the start, not the goal, is the
@@ -39,7 +40,7 @@ def start_boxed_in(free: np.ndarray, start: MapPose | tuple[int, int, int]) -> b
     start = MapPose(*(int(v) for v in start))
     if not (0 <= start.row < free.shape[0] and 0 <= start.col < free.shape[1]):
         return True
-    return int(reachable_cells(free, start).sum()) <= 1
+    return int(reachable_cells(free, start, blocked).sum()) <= 1
 
 
 @dataclass(frozen=True)
@@ -65,12 +66,13 @@ class OnlinePlanner:
              blocked: Collection[tuple[int, int, int]] = ()) -> NavigationPlan:
         """Plan to the waypoint of ``target`` (container fallback) from ``agent_pose``.
 
+        ``blocked``: ``(row, col, rot)`` states whose MoveAhead failed; the path avoids them.
         Raises UnknownClassError / NotObservedError / NoPathError (see
         :meth:`WaypointGenerator.waypoint`).
         """
         pose = MapPose(*(int(v) for v in agent_pose))
         free = free_cells(self.generator.semantic_map.navigable(), visited)
-        wp = self.generator.waypoint(target, container, pose, navigable=free)
+        wp = self.generator.waypoint(target, container, pose, navigable=free, blocked=blocked)
         goal_free = free_cells(free, extra=[(wp.row, wp.col)])
         try:
             actions = plan_path(goal_free, pose, (wp.row, wp.col, wp.rot), blocked)

@@ -2,19 +2,24 @@
 
 Subscribes to ``/amslam/semantic_map`` and ``/amslam/small_objects`` (latched) and to
 ``/amslam/agent_state``, whose poses give the cells the agent has stood on this episode (the
-planner adds them to the post-processed navigable area, see amslam_planning.online_planner) and
-the stamp of the latest step: a request waits (up to ``map_wait_s``) until the map of that step
-has arrived, so a caller that waited for the map of its latest step is never answered from an
-older one.
+planner adds them to the post-processed navigable area, see amslam_planning.online_planner).
 
 Service ``/amslam/plan_to_object`` (PlanToObject): the waypoint of ``target`` (container
-fallback) and the Dijkstra actions from the start pose, or ``success=false`` with ``error_code``
-UNKNOWN_CLASS (not an object class), NOT_OBSERVED (no evidence, or no map yet), NO_PATH
-(evidence but no reachable place to stand) or START_BLOCKED (the start pose is off the map, not
-a valid rotation, or boxed in) and a message.
+fallback) and the Dijkstra actions from the start pose, avoiding the request's blocked MoveAhead
+transitions ``(blocked_rows[k], blocked_cols[k], blocked_rotations[k])``, planned on a map at
+least as new as the request's ``map_stamp`` (the caller's latest step; the planner waits up to
+``map_wait_s`` for it). Otherwise ``success=false`` with ``error_code``:
+
+- BAD_REQUEST: empty target, start cell off the map, start rotation not a multiple of 90, or
+  blocked lists of different lengths;
+- MAP_TIMEOUT: no map of ``map_stamp`` or later within ``map_wait_s``;
+- UNKNOWN_CLASS: the target (or container) is not an object class;
+- NOT_OBSERVED: no evidence of the target or its container;
+- NO_PATH: evidence, but no reachable place to stand;
+- START_BLOCKED: no path because the start pose is boxed in on the map.
 
 Parameters: ``use_object_map_waypoints``, ``use_instance_mask_waypoints``, ``use_backup_steps``
-(the Table 4 ablation switches, all true), ``map_wait_s`` (1.0).
+(the Table 4 ablation switches, all true), ``map_wait_s`` (2.0).
 """
 
 from __future__ import annotations
@@ -69,7 +74,7 @@ class PlannerNode(Node):
             use_instance_masks=bool(
                 self.declare_parameter('use_instance_mask_waypoints', True).value),
             use_backup=bool(self.declare_parameter('use_backup_steps', True).value))
-        self.map_wait_s = float(self.declare_parameter('map_wait_s', 1.0).value)
+        self.map_wait_s = float(self.declare_parameter('map_wait_s', 2.0).value)
         self._lock = threading.Condition()
         self._map: SemanticMap | None = None
         self._map_key = -1
@@ -141,19 +146,23 @@ class PlannerNode(Node):
 
     def _plan(self, request: PlanToObject.Request, response: PlanToObject.Response) -> None:
         target = request.target.strip()
+        if not target:
+            raise PlanRequestError('BAD_REQUEST', 'empty target')
         container = None if request.container.strip() in NO_CONTAINER else (
             request.container.strip())
         start = self._start_pose(request)
-        semantic_map, store, visited = self._snapshot()
+        blocked = blocked_transitions(request)
+        semantic_map, store, visited = self._snapshot(
+            stamp_key(request.map_stamp.sec, request.map_stamp.nanosec))
         planner = OnlinePlanner(WaypointGenerator(semantic_map, store, self.config))
         try:
-            plan = planner.plan(target, container, start, visited=visited)
+            plan = planner.plan(target, container, start, visited=visited, blocked=blocked)
         except UnknownClassError as err:
             raise PlanRequestError('UNKNOWN_CLASS', str(err)) from err
         except NotObservedError as err:
             raise PlanRequestError('NOT_OBSERVED', str(err)) from err
         except NoPathError as err:
-            if start_boxed_in(free_cells(semantic_map.navigable(), visited), start):
+            if start_boxed_in(free_cells(semantic_map.navigable(), visited), start, blocked):
                 raise PlanRequestError('START_BLOCKED', f'the start pose {tuple(start)} is '
                                        f'boxed in on the map ({err})') from err
             raise PlanRequestError('NO_PATH', str(err)) from err
@@ -161,7 +170,8 @@ class PlannerNode(Node):
         response.waypoint = waypoint_msg(plan.waypoint)
         response.actions = list(plan.actions)
         response.message = (f'{len(plan.actions)} actions to {tuple(plan.waypoint.pose)}: '
-                            f'{plan.waypoint.reason}')
+                            f'{plan.waypoint.reason}'
+                            + (f' ({len(blocked)} blocked move(s) avoided)' if blocked else ''))
 
     @staticmethod
     def _start_pose(request: PlanToObject.Request) -> MapPose:
@@ -169,28 +179,44 @@ class PlannerNode(Node):
         try:
             rot = normalize_rotation(request.start_rotation)
         except ValueError as err:
-            raise PlanRequestError('START_BLOCKED', f'start rotation: {err}') from err
+            raise PlanRequestError('BAD_REQUEST', f'start rotation: {err}') from err
         if not (0 <= row < GRID_SIZE and 0 <= col < GRID_SIZE):
-            raise PlanRequestError('START_BLOCKED', f'start cell ({row}, {col}) is off the '
+            raise PlanRequestError('BAD_REQUEST', f'start cell ({row}, {col}) is off the '
                                    f'{GRID_SIZE} x {GRID_SIZE} map')
         return MapPose(row, col, rot)
 
-    def _snapshot(self) -> tuple[SemanticMap, SmallObjectStore, set[tuple[int, int]]]:
-        """The map of the latest step (waiting up to map_wait_s), the sightings, the visited."""
+    def _snapshot(self, min_key: int
+                  ) -> tuple[SemanticMap, SmallObjectStore, set[tuple[int, int]]]:
+        """The map of stamp ``min_key`` or later (waiting up to map_wait_s; MAP_TIMEOUT), the
+        sightings, and the cells visited up to that step (those known by then)."""
         deadline = time.monotonic() + self.map_wait_s
         with self._lock:
-            while self._map is None or self._map_key < self._state_key:
+            while self._map is None or self._map_key < min_key or self._state_key < min_key:
                 remaining = deadline - time.monotonic()
                 if remaining <= 0:
                     break
                 self._lock.wait(remaining)
-            if self._map is None:
-                raise PlanRequestError('NOT_OBSERVED', 'no semantic map received yet '
-                                       '(/amslam/semantic_map)')
-            if self._map_key < self._state_key:
-                self.get_logger().warning('planning on a map older than the latest agent state '
-                                          f'(waited {self.map_wait_s:.1f} s)')
+            if self._map is None or self._map_key < min_key:
+                have = 'no map' if self._map is None else f'the latest map is {self._map_key} ns'
+                raise PlanRequestError('MAP_TIMEOUT', f'no semantic map of stamp {min_key} ns '
+                                       f'or later within {self.map_wait_s:.1f} s ({have}; is '
+                                       'mapping_node running?)')
             return self._map, self._store, set(self._visited)
+
+
+def blocked_transitions(request: PlanToObject.Request) -> set[tuple[int, int, int]]:
+    """The request's blocked MoveAhead states ``(row, col, rot)``; BAD_REQUEST when the three
+    lists differ in length or a rotation is not a multiple of 90."""
+    rows, cols, rots = (list(request.blocked_rows), list(request.blocked_cols),
+                        list(request.blocked_rotations))
+    if not len(rows) == len(cols) == len(rots):
+        raise PlanRequestError('BAD_REQUEST', f'blocked_rows/cols/rotations have lengths '
+                               f'{len(rows)}/{len(cols)}/{len(rots)}')
+    try:
+        return {(int(r), int(c), normalize_rotation(int(rot)))
+                for r, c, rot in zip(rows, cols, rots, strict=True)}
+    except ValueError as err:
+        raise PlanRequestError('BAD_REQUEST', f'blocked rotation: {err}') from err
 
 
 def waypoint_msg(wp: Waypoint) -> WaypointMsg:

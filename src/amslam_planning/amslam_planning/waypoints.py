@@ -190,9 +190,11 @@ class WaypointGenerator:
     # ------------------------------------------------------------------------ per source
 
     def from_object_map(self, object_type: str, agent_pose: MapPose | None = None,
-                        navigable: np.ndarray | None = None, target: str | None = None
-                        ) -> Waypoint:
+                        navigable: np.ndarray | None = None, target: str | None = None,
+                        blocked: Collection[tuple[int, int, int]] = ()) -> Waypoint:
         """Object-map waypoint of a large class (steps 1-3 of the module docstring).
+
+        ``blocked``: ``(row, col, rot)`` states whose MoveAhead is known to fail (reachability).
 
         Raises :class:`NotObservedError` (class not on the map) or :class:`NoPathError` (no
         reachable navigable cell).
@@ -203,7 +205,7 @@ class WaypointGenerator:
         candidates[tied[:, 0], tied[:, 1]] = False
         path_cost = None
         if agent_pose is not None:
-            path_cost = cost_to_go(nav, agent_pose).min(axis=0)
+            path_cost = cost_to_go(nav, agent_pose, blocked).min(axis=0)
             candidates &= np.isfinite(path_cost)
         cells = np.argwhere(candidates)
         if len(cells) == 0:
@@ -257,14 +259,15 @@ class WaypointGenerator:
                         confidence=obs.confidence)
 
     def for_class(self, object_type: str, agent_pose: MapPose | None = None,
-                  navigable: np.ndarray | None = None, target: str | None = None) -> Waypoint:
+                  navigable: np.ndarray | None = None, target: str | None = None,
+                  blocked: Collection[tuple[int, int, int]] = ()) -> Waypoint:
         """Waypoint of one class by the configured sources (no container fallback)."""
         cfg = self.config
         errors: list[MappingError] = []
         large = is_large(object_type)
         if large and cfg.use_object_map:
             try:
-                return self.from_object_map(object_type, agent_pose, navigable, target)
+                return self.from_object_map(object_type, agent_pose, navigable, target, blocked)
             except (NotObservedError, NoPathError) as exc:
                 errors.append(exc)
         masks_allowed = cfg.use_instance_masks and (
@@ -287,7 +290,8 @@ class WaypointGenerator:
 
     def waypoint(self, target: str, container: str | None = None,
                  agent_pose: MapPose | tuple[int, int, int] | None = None,
-                 navigable: np.ndarray | None = None) -> Waypoint:
+                 navigable: np.ndarray | None = None,
+                 blocked: Collection[tuple[int, int, int]] = ()) -> Waypoint:
         """Waypoint of ``target``, falling back to ``container`` when the target has none.
 
         Args:
@@ -295,6 +299,7 @@ class WaypointGenerator:
             container: its container class, if any.
             agent_pose: the agent's map pose (used for reachability and tie-breaks).
             navigable: ``bool [G, G]`` override of the post-processed navigable map.
+            blocked: ``(row, col, rot)`` states whose MoveAhead is known to fail.
 
         Raises:
             UnknownClassError: ``target`` or ``container`` is not an object class.
@@ -306,13 +311,13 @@ class WaypointGenerator:
             self.check_class(container)
         pose = None if agent_pose is None else MapPose(*(int(v) for v in agent_pose))
         try:
-            return self.for_class(target, pose, navigable)
+            return self.for_class(target, pose, navigable, blocked=blocked)
         except (NotObservedError, NoPathError) as exc:
             if container is None or container == target:
                 raise
             first = exc
         try:
-            wp = self.for_class(container, pose, navigable, target=target)
+            wp = self.for_class(container, pose, navigable, target=target, blocked=blocked)
         except (NotObservedError, NoPathError) as exc:
             raise _combine([first, exc]) from exc
         note = f'{target} has no waypoint ({first}); using its container {container}'
