@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import itertools
 from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
@@ -12,6 +13,7 @@ import pytest
 from tests.graph_nodes.peer import Peer, alive_or_log, node_process, services_up, wait_for
 
 pytestmark = pytest.mark.graph
+_SECONDS = itertools.count(101)
 
 
 class FrameSource:
@@ -34,14 +36,13 @@ class FrameSource:
         self.pub_table = peer.publisher(InstanceTable, '/sim/gt/instance_table', latched=True)
         self.pub_cmd = peer.publisher(ExplorationCommand, '/amslam/exploration/cmd')
         self.InstanceTable, self.ExplorationCommand = InstanceTable, ExplorationCommand
-        self.sec = 100
 
     def table(self) -> dict[int, tuple[str, str]]:
         return {i: (v.object_id, v.object_type) for i, v in self.sim.instance_table().items()}
 
     def stamp(self) -> Any:
-        self.sec += 1
-        return self.Time(sec=self.sec, nanosec=0)
+        """Strictly increasing over the whole module, as sim_node's stamps are."""
+        return self.Time(sec=next(_SECONDS), nanosec=0)
 
     def reset(self, rgb: Any = None) -> Any:
         self.sim.reset_layout('kitchen', 0)
@@ -192,3 +193,29 @@ def test_frames_without_a_start_are_skipped_and_bad_frames_do_not_stop_it(graph)
     assert not alive_or_log(process, logs, 'mapping_node')
     log = (logs / 'mapping_node.log').read_text()
     assert 'image sizes differ' in log and 'are skipped' in log
+
+
+def test_a_frame_that_overtakes_its_command_waits_for_it(graph) -> None:
+    """Topics are not ordered among each other: the frame answering command 1 arrives first;
+    it is marked explored (a policy step) once the command is there, not skipped."""
+    import time
+
+    from std_srvs.srv import Trigger
+
+    from amslam_mapping.map_messages import explored_from_msg
+
+    peer, process, logs = graph
+    rec = _recorders(peer)
+    assert peer.call(Trigger, '/amslam/mapping/reset', Trigger.Request()).success
+    src = FrameSource(peer)
+    wait_for(lambda: src.pub_state.get_subscription_count() > 0, 10, 'mapping subscription')
+    src.reset()
+    first = src.step('MoveAhead', 1)                      # the frame, without its command yet
+    time.sleep(0.3)
+    assert _with_stamp(rec['explored'], first.header.stamp) is None   # it waits
+    src.pub_cmd.publish(src.ExplorationCommand(seq=1, action='MoveAhead', injected=False))
+    wait_for(lambda: _with_stamp(rec['explored'], first.header.stamp), 10, 'the frame')
+    explored, pose = explored_from_msg(_with_stamp(rec['explored'], first.header.stamp))
+    assert pose == (17, 18, 0)
+    assert explored.allocentric()[13, 18] == 1          # 4 cells ahead: marked by this frame
+    assert not alive_or_log(process, logs, 'mapping_node')

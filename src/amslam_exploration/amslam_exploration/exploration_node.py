@@ -18,7 +18,8 @@ once with 0 steps. The response has the coverage (distinct cells visited, start 
 the coverage efficiency (coverage / policy steps).
 
 Parameters: ``policy`` (``random`` | ``none``), ``max_steps`` (500), ``max_failures`` (4),
-``seed`` (0), ``step_timeout_s`` (10.0).
+``seed`` (0), ``step_timeout_s`` (10.0), ``timing_log_every`` (0: off; N: log the mean time per
+step of each stage, waits included, every N steps).
 """
 
 from __future__ import annotations
@@ -44,6 +45,7 @@ from amslam_exploration.random_exploration import RandomExplorationPolicy
 from amslam_mapping.episode_start import EpisodeStart, NoEpisodeStartError
 from amslam_mapping.map_frame import MapPose, WorldPose
 from amslam_mapping.map_messages import MapMessageError, explored_from_msg, semantic_map_from_msg
+from amslam_mapping.stage_timer import StageTimer
 from amslam_mapping.stamp_grouping import stamp_key
 from amslam_msgs.msg import AgentState, ExplorationCommand, ExploredArea, SemanticMap
 from amslam_msgs.srv import Explore
@@ -74,6 +76,8 @@ class ExplorationNode(Node):
         self.max_failures = int(self.declare_parameter('max_failures', 4).value)
         self.seed = int(self.declare_parameter('seed', 0).value)
         self.timeout_s = float(self.declare_parameter('step_timeout_s', 10.0).value)
+        self.timing_every = int(self.declare_parameter('timing_log_every', 0).value)
+        self.timer = StageTimer('step')
         if self.policy_name not in POLICIES:
             raise ValueError(f"policy '{self.policy_name}' is not one of {', '.join(POLICIES)}")
         if self.max_steps < 1 or self.max_failures < 1:
@@ -160,17 +164,22 @@ class ExplorationNode(Node):
                                    ExplorationBudget(self.max_steps, self.max_failures))
         pose = self._map_pose(state)
         driver.reset(ExplorationTask(goal=task.goal_text), pose)
+        timer = self.timer
         while True:
             nav, explored = self._map_of(state)
-            action = driver.next_action(ExplorationObservation(
-                pose, int(state.horizon), explored.egocentric(pose), nav,
-                last_action=state.last_action or None,
-                last_action_success=bool(state.last_action_success)))
+            with timer('decide'):
+                action = driver.next_action(ExplorationObservation(
+                    pose, int(state.horizon), explored.egocentric(pose), nav,
+                    last_action=state.last_action or None,
+                    last_action_success=bool(state.last_action_success)))
             if action is None:
                 break
             state = self._execute(action.action, action.injected)
             pose = self._map_pose(state)
             driver.report(bool(state.last_action_success), pose)
+            timer.count()
+            if self.timing_every > 0 and timer.units >= self.timing_every:
+                self.get_logger().info(f'timing {timer.report()}')
             if state.episode_done:
                 break
         if driver.stop_reason == 'stop':
@@ -202,16 +211,19 @@ class ExplorationNode(Node):
                 return None
             return m, e
 
-        map_msg, explored_msg = self._wait(ready, f'map of step {state.step_count} (is '
-                                           'mapping_node running, and sim_node publishing '
-                                           'ground truth for its oracle?)')
-        explored, _ = explored_from_msg(explored_msg)
-        return semantic_map_from_msg(map_msg).navigable(), explored
+        with self.timer('wait for the map'):
+            map_msg, explored_msg = self._wait(ready, f'map of step {state.step_count} (is '
+                                               'mapping_node running, and sim_node publishing '
+                                               'ground truth for its oracle?)')
+        with self.timer('decode map'):
+            explored, _ = explored_from_msg(explored_msg)
+            return semantic_map_from_msg(map_msg).navigable(), explored
 
     def _execute(self, action: str, injected: bool) -> AgentState:
         seq = self._publish(action, injected)
-        return self._wait(lambda: self._by_seq.pop(seq, None),
-                          f'agent state answering command {seq} ({action})')
+        with self.timer('wait for the simulator'):
+            return self._wait(lambda: self._by_seq.pop(seq, None),
+                              f'agent state answering command {seq} ({action})')
 
     def _publish(self, action: str, injected: bool) -> int:
         with self._cv:

@@ -109,19 +109,41 @@ class OracleLocalPredictor(LocalPredictor):
             raise ValueError(f'fill_blind_rows must be in [0, {LOCAL_ANCHOR[0] - 1}]')
         self.fill_blind_rows = fill_blind_rows
         self._counts: OrderedDict[int, tuple[Frame, _Counts]] = OrderedDict()
+        self._rays: dict[int, tuple[np.ndarray, np.ndarray, np.ndarray]] = {}
+        self._id_channel: dict[int, int | None] | None = None
         self.set_id_table(id_table)
 
     def set_id_table(self, id_table: Mapping[int, IdTableEntry]) -> None:
-        """Replace the instance table (e.g. after slicing created new instances)."""
-        self._id_channel = {i: map_channel(t) for i, t in types_of(id_table).items()}
+        """Replace the instance table (e.g. after slicing created new instances).
+
+        The memoised per-frame counts stay valid when no id changes its map channel.
+        """
+        channels = {i: map_channel(t) for i, t in types_of(id_table).items()}
+        if channels == self._id_channel:
+            return
+        self._id_channel = channels
         self._counts.clear()
+        known = [i for i, c in channels.items() if c is not None and i >= 0]
+        # channel of id i at _lut[i]; ids outside [0, max] read the -1 sentinel at the end
+        self._lut = np.full((max(known) + 2) if known else 1, -1, dtype=np.int64)
+        for i in known:
+            self._lut[i] = channels[i]
 
     def _channels_of(self, ids: np.ndarray) -> np.ndarray:
         """Map channel (-1 for none) of every pixel of an ``int [H, W]`` id image."""
-        uniq, inv = np.unique(ids, return_inverse=True)
-        lut = np.array([-1 if self._id_channel.get(int(u)) is None else self._id_channel[int(u)]
-                        for u in uniq], dtype=np.int64)
-        return lut[inv.reshape(ids.shape)]
+        index = np.asarray(ids, dtype=np.int64)
+        outside = (index < 0) | (index >= len(self._lut) - 1)
+        return self._lut[np.where(outside, len(self._lut) - 1, index)]
+
+    def _rays_at(self, horizon_deg: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(forward, right, up) per metre of depth of every pixel at a horizon, memoised."""
+        rays = self._rays.get(horizon_deg)
+        if rays is None:
+            d = self.camera.ray_directions(horizon_deg)
+            rays = (np.ascontiguousarray(d[..., 0]), np.ascontiguousarray(d[..., 1]),
+                    np.ascontiguousarray(d[..., 2]))
+            self._rays[horizon_deg] = rays
+        return rays
 
     def predict(self, frames: Sequence[Frame]) -> np.ndarray:
         self.check_frames(frames)
@@ -171,25 +193,36 @@ class OracleLocalPredictor(LocalPredictor):
         return counts
 
     def _count_points(self, frame: Frame) -> _Counts:
+        """Per-cell counts of one frame's points, as CameraModel.backproject places them.
+
+        Floor (height <= floor_max) and obstacle (obstacle_min < height <= obstacle_max)
+        points, object pixels per channel, and every point in the patch (``seen``).
+        """
         if frame.depth_m is None or frame.instance_ids is None:
             raise ValueError('OracleLocalPredictor needs depth_m and instance_ids')
+        cam = self.camera
+        if frame.depth_m.shape != (cam.height, cam.width):
+            raise ValueError(f'depth must be [{cam.height}, {cam.width}], got '
+                             f'{frame.depth_m.shape}')
         n_cells = self.depth * self.width
-        pts = self.camera.backproject(frame.depth_m, frame.horizon_deg)
-        ok = np.isfinite(pts).all(axis=-1) & (frame.depth_m > 0)
-        ahead = np.floor(pts[..., 0] / CELL_SIZE_M + 0.5).astype(np.int64)
-        lateral = np.floor(pts[..., 1] / CELL_SIZE_M + 0.5).astype(np.int64)
-        i = LOCAL_ANCHOR[0] - ahead
-        j = LOCAL_ANCHOR[1] + lateral
-        ok &= (i >= 0) & (i < self.depth) & (j >= 0) & (j < self.width)
-        cell = np.where(ok, i * self.width + j, 0)
-        h = pts[..., 2]
-        is_floor = ok & (h <= self.floor_max_height_m)
-        is_obst = ok & (h > self.obstacle_min_height_m) & (h <= self.obstacle_max_height_m)
-        floor = np.bincount(cell[is_floor], minlength=n_cells)
+        depth = frame.depth_m.astype(np.float64)
+        ray_fwd, ray_right, ray_up = self._rays_at(frame.horizon_deg)
+        fwd, right = ray_fwd * depth, ray_right * depth
+        h = ray_up * depth
+        h += cam.eye_height_m
+        ok = np.isfinite(fwd) & np.isfinite(right) & np.isfinite(h) & (frame.depth_m > 0)
+        with np.errstate(invalid='ignore'):
+            i = LOCAL_ANCHOR[0] - np.floor(fwd / CELL_SIZE_M + 0.5)
+            j = LOCAL_ANCHOR[1] + np.floor(right / CELL_SIZE_M + 0.5)
+            ok &= (i >= 0) & (i < self.depth) & (j >= 0) & (j < self.width)
+        cell = (i[ok] * self.width + j[ok]).astype(np.int64)
+        h_ok = h[ok]
+        is_obst = (h_ok > self.obstacle_min_height_m) & (h_ok <= self.obstacle_max_height_m)
+        floor = np.bincount(cell[h_ok <= self.floor_max_height_m], minlength=n_cells)
         obstacle = np.bincount(cell[is_obst], minlength=n_cells)
-        chan = self._channels_of(frame.instance_ids)
-        is_obj = ok & (chan >= 0)
+        seen = np.bincount(cell, minlength=n_cells)
+        chan = self._channels_of(frame.instance_ids)[ok]
+        is_obj = chan >= 0
         objects = np.bincount(chan[is_obj] * n_cells + cell[is_obj],
                               minlength=(self.n_channels - 1) * n_cells)
-        seen = np.bincount(cell[ok], minlength=n_cells)
         return floor, obstacle, objects, seen

@@ -17,8 +17,9 @@ paper masks injected steps); every other frame only moves the agent marker.
 Parameters: ``local_predictor`` (``oracle``), ``detector`` (``oracle``), ``small_object_tau``
 (0.8), ``oracle_fill_blind_rows`` (1: the row right ahead of the agent, below the view at the
 zigzag's horizons, takes the navigability of the row beyond it where nothing was seen; see
-OracleLocalPredictor; 0 = strictly what the pixels show). The oracles read ground truth;
-sim_node must run with ``publish_ground_truth:=true``.
+OracleLocalPredictor; 0 = strictly what the pixels show), ``timing_log_every`` (0: off; N: log
+the mean time per frame of each stage every N frames). The oracles read ground truth; sim_node
+must run with ``publish_ground_truth:=true``.
 """
 
 from __future__ import annotations
@@ -48,6 +49,7 @@ from amslam_mapping.map_messages import (
 from amslam_mapping.observations import Frame
 from amslam_mapping.occupancy import observed_cells, occupancy_grid
 from amslam_mapping.pipeline import MappingPipeline
+from amslam_mapping.stage_timer import StageTimer
 from amslam_mapping.stamp_grouping import StampedHistory, StampGroup, StampGrouper, stamp_key
 from amslam_msgs.msg import (
     AgentState,
@@ -64,7 +66,7 @@ LATCHED_QOS = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
 RESET_SERVICE = '/amslam/mapping/reset'
 ORACLE = 'oracle'
 FRAME_STREAMS = ('rgb', 'state', 'depth', 'ids')
-MAX_TABLE_WAIT_FRAMES = 10
+MAX_WAIT_FRAMES = 10
 
 
 def _key(header: Any) -> int:
@@ -80,6 +82,9 @@ class MappingNode(Node):
         detector = str(self.declare_parameter('detector', ORACLE).value)
         tau = float(self.declare_parameter('small_object_tau', 0.8).value)
         fill = int(self.declare_parameter('oracle_fill_blind_rows', 1).value)
+        self.timing_every = int(self.declare_parameter('timing_log_every', 0).value)
+        self.timer = StageTimer('frame')
+        self.ages = StageTimer('frame')
         for name, value in (('local_predictor', predictor), ('detector', detector)):
             if value != ORACLE:
                 raise ValueError(f"{name} '{value}' is not available (only 'oracle')")
@@ -90,7 +95,8 @@ class MappingNode(Node):
         self.pipeline = MappingPipeline(self.predictor, self.detector, tau=tau)
         self.grouper = StampGrouper(FRAME_STREAMS)
         self.tables = StampedHistory()
-        self._table_key: int | None = None
+        self._table: dict[int, tuple[str, str]] | None = None
+        self._tables_per_step = False
         self._waiting: list[StampGroup] = []
         self.episode = EpisodeStart()
         self._start_key = -1
@@ -127,9 +133,15 @@ class MappingNode(Node):
                                  STEP_QOS)
 
     # -- callbacks ------------------------------------------------------------------------------
+    def _age_s(self, stamp_ns: int) -> float:
+        """Seconds since a step's stamp (sim_node stamps a step when it starts rendering)."""
+        return (self.get_clock().now().nanoseconds - stamp_ns) * 1e-9
+
     def _collector(self, stream: str) -> Any:
         def on_message(msg: Any) -> None:
             self._arrived[stream] = self._arrived.get(stream, 0) + 1
+            if self.timing_every > 0:
+                self.ages.add(f'{stream} arrived', self._age_s(_key(msg.header)))
             if stream == 'state' and self._arrived['state'] >= 2 and not (
                     self._arrived.get('depth') and self._arrived.get('ids')):
                 self._warn_once('no-gt', 'agent states arrive but no /sim/gt/depth or '
@@ -157,6 +169,7 @@ class MappingNode(Node):
 
     def _on_command(self, msg: ExplorationCommand) -> None:
         self._commands[int(msg.seq)] = (msg.action, not msg.injected)
+        self._drain()
 
     def _on_reset(self, _: Trigger.Request, response: Trigger.Response) -> Trigger.Response:
         self.pipeline.reset()
@@ -172,10 +185,15 @@ class MappingNode(Node):
 
     # -- per frame ------------------------------------------------------------------------------
     def _drain(self) -> None:
-        """Process released frames in order; a new episode's first frame waits for its table."""
+        """Process released frames in order. A frame waits (for at most MAX_WAIT_FRAMES frames
+        behind it) for its instance table (a new episode's first frame: one of this episode;
+        once sim_node is seen to publish one per step: the one of its stamp) and, when it
+        answers an exploration command, for that command (topics are not ordered among each
+        other: the frame may overtake the command)."""
         while self._waiting:
             group = self._waiting[0]
-            if not self._table_ready(group) and len(self._waiting) <= MAX_TABLE_WAIT_FRAMES:
+            ready = self._table_ready(group) and self._command_ready(group)
+            if not ready and len(self._waiting) <= MAX_WAIT_FRAMES:
                 return
             self._waiting.pop(0)
             try:
@@ -185,8 +203,15 @@ class MappingNode(Node):
 
     def _table_ready(self, group: StampGroup) -> bool:
         state = group.items['state']
-        after = self._start_key if self.episode.starts_episode(state.step_count) else None
-        return self.tables.latest(group.stamp, after) is not None
+        if self.episode.starts_episode(state.step_count):
+            return self.tables.latest(group.stamp, self._start_key) is not None
+        if self._tables_per_step:
+            return self.tables.latest(group.stamp, group.stamp - 1) is not None
+        return self.tables.latest(group.stamp) is not None
+
+    def _command_ready(self, group: StampGroup) -> bool:
+        seq = int(group.items['state'].command_seq)
+        return seq <= 0 or seq in self._seq_used or seq in self._commands
 
     def _process(self, group: StampGroup) -> None:
         state: AgentState = group.items['state']
@@ -198,15 +223,28 @@ class MappingNode(Node):
             self._warn_once('no-start', 'frames before the first agent state with step_count 0 '
                             'are skipped (waiting for an episode start)')
             return
-        self._use_table(group.stamp)
-        frame = self._frame(group, state)
+        timer = self.timer
+        with timer('table'):
+            self._use_table(group.stamp)
+            if self.tables.latest(group.stamp, group.stamp - 1) is not None:
+                self._tables_per_step = True
+        with timer('decode'):
+            frame = self._frame(group, state)
         pose = self.episode.to_map(world)
-        self.pipeline.observe(frame, pose, world, step=int(state.step_count))
-        if self._marks_explored(state):
-            self.pipeline.mark_explored(pose)
-        else:
-            self.pipeline.explored.set_pose(pose)
+        with timer('observe'):
+            self.pipeline.observe(frame, pose, world, step=int(state.step_count))
+        with timer('explored'):
+            if self._marks_explored(state):
+                self.pipeline.mark_explored(pose)
+            else:
+                self.pipeline.explored.set_pose(pose)
         self._publish(state.header.stamp)
+        timer.count()
+        self.ages.add('at publication', self._age_s(group.stamp))
+        self.ages.count()
+        if self.timing_every > 0 and timer.units >= self.timing_every:
+            self.get_logger().info(f'timing {timer.report()}; age of the step (since its stamp) '
+                                   f'{self.ages.report(total=False)}')
 
     def _begin_episode(self, stamp: int, had_start: bool) -> None:
         if had_start:
@@ -218,13 +256,15 @@ class MappingNode(Node):
         self.get_logger().info(f'map started at world pose {tuple(self.episode.start)}')
 
     def _use_table(self, stamp: int) -> None:
+        """The instance table of the frame's step; the oracles only see it when it changed
+        (sim_node publishes one per step; a new one drops the predictor's memoised counts)."""
         table = self.tables.latest(stamp)
         if table is None:
             raise ValueError('no instance table received yet (/sim/gt/instance_table)')
-        if id(table) != self._table_key:
+        if table != self._table:
             self.predictor.set_id_table(table)
             self.detector.set_id_table(table)
-            self._table_key = id(table)
+            self._table = table
 
     @staticmethod
     def _frame(group: StampGroup, state: AgentState) -> Frame:
@@ -252,14 +292,20 @@ class MappingNode(Node):
         return by_policy and action == state.last_action
 
     def _publish(self, stamp: Any) -> None:
-        current = self.pipeline.current_map()
+        timer = self.timer
+        with timer('preview'):
+            current = self.pipeline.current_map()
         explored = self.pipeline.explored
-        self.pub_map.publish(semantic_map_to_msg(current.confidences, stamp))
-        grid = occupancy_grid(current.navigable(),
-                              observed_cells(current.confidences, explored.allocentric(False)))
-        self.pub_grid.publish(occupancy_to_msg(grid, stamp))
-        self.pub_explored.publish(explored_to_msg(explored, stamp))
-        self.pub_objects.publish(store_to_msg(self.pipeline.store, stamp))
+        with timer('publish map'):
+            self.pub_map.publish(semantic_map_to_msg(current.confidences, stamp))
+        with timer('publish grid'):
+            grid = occupancy_grid(current.navigable(),
+                                  observed_cells(current.confidences,
+                                                 explored.allocentric(False)))
+            self.pub_grid.publish(occupancy_to_msg(grid, stamp))
+        with timer('publish explored, sightings'):
+            self.pub_explored.publish(explored_to_msg(explored, stamp))
+            self.pub_objects.publish(store_to_msg(self.pipeline.store, stamp))
 
     def _warn_once(self, key: str, message: str) -> None:
         if key not in self._warned:
