@@ -6,7 +6,11 @@
   (see README, "Networking"). User data goes through shared memory where both ends are on this
   host (SHM locators are announced because no UDP default unicast list overrides them), else
   UDP on 127.0.0.1. Writers send heartbeats every 50 ms so a lost fragment of a large sample
-  is repaired at once instead of after Fast DDS's default 3 s.
+  is repaired at once instead of after Fast DDS's default 3 s. The shared-memory segment of each
+  participant is 16 MB: one simulator step is about 1 MB (GT depth 360 kB, GT ids 360 kB, RGB
+  270 kB), more than Fast DDS's default 512 kB segment, which held the depth and id images back
+  until readers freed it (mapping got them 10+ ms after the step's agent state; bench/episode.py
+  13 -> 26 agent steps/s on a loaded 2-core host).
 -->
 <dds xmlns="http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles">
   <profiles>
@@ -25,6 +29,7 @@
       <transport_descriptor>
         <transport_id>amslam_shm</transport_id>
         <type>SHM</type>
+        <segment_size>16777216</segment_size>
       </transport_descriptor>
     </transport_descriptors>
 
