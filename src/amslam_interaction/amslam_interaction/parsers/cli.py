@@ -16,6 +16,7 @@ import subprocess
 import sys
 import time
 from collections.abc import Sequence
+from dataclasses import replace
 from pathlib import Path
 from typing import Any
 
@@ -35,6 +36,13 @@ DEV_SPLIT = 'alfred_dev_unseen'
 FIXED_SAMPLE_SPLIT = DEV_SPLIT
 FIXED_SAMPLE_TRAJECTORIES = 60  # the first 60 trajectories of alfred_dev_unseen, in file order
 VOCAB_MIN_COUNT = 2
+# Per-parser departures from TrainSettings' defaults. The target parser must tell apart rare
+# names ("butter knife", "floor lamp"): replacing its input words by <unk> cost about a point of
+# dev accuracy in a 3-epoch comparison (0.818 with 0.1, 0.827 without), so it trains without.
+SETTINGS_OVERRIDES: dict[str, dict[str, Any]] = {
+    'subgoal_parser': {},
+    'target_parser': {'word_dropout': 0.0},
+}
 
 
 def _git_commit() -> str | None:
@@ -79,6 +87,7 @@ def _train_one(task: Task, train_rows: list[Any], dev_rows: list[Any], sample_ro
             m = _rounded(metrics_of(p, dev_rows))
             return (m['subgoal_nav_accuracy'] + m['subgoal_type_accuracy']) / 2, m
 
+    settings = replace(settings, **SETTINGS_OVERRIDES.get(task.name, {}))
     model, info = fit(task, train_rows, vocab, select, settings, label=task.name)
     checkpoint.round_trip_float16(model)  # measure exactly what ships
     shipped = LoadedParser(model, vocab, task.step_names, {}, task.uses_next)

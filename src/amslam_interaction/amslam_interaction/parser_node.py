@@ -1,0 +1,79 @@
+"""ROS 2 node serving the subgoal parser and the target object parser.
+
+Service ``/amslam/parse_instruction`` (``amslam_msgs/srv/ParseInstruction``): instruction and
+next instruction in; is-navigation, subgoal type, target, container and their confidences out.
+Empty or non-text input answers ``success=false`` with a message; the node keeps serving.
+
+Parameter ``checkpoint_dir`` (string, default "": the checkpoints shipped with the package).
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import rclpy
+from rclpy.executors import ExternalShutdownException
+from rclpy.node import Node
+
+from amslam_common.dds import use_loopback
+from amslam_interaction.parsers import load_parsers
+from amslam_msgs.srv import ParseInstruction
+
+SERVICE_NAME = '/amslam/parse_instruction'
+
+
+class ParserNode(Node):
+    """Loads both parsers once and answers ParseInstruction requests."""
+
+    def __init__(self, **node_kwargs: Any) -> None:
+        super().__init__('parser_node', **node_kwargs)
+        directory = self.declare_parameter('checkpoint_dir', '').value or None
+        self.parser = load_parsers(directory)
+        self.service = self.create_service(ParseInstruction, SERVICE_NAME, self._on_request)
+        self.get_logger().info(f'parsers loaded from {directory or "shipped checkpoints"}; '
+                               f'serving {SERVICE_NAME}')
+
+    def _on_request(self, request: ParseInstruction.Request,
+                    response: ParseInstruction.Response) -> ParseInstruction.Response:
+        try:
+            result = self.parser.parse(request.instruction, request.next_instruction)
+        except ValueError as err:
+            response.success = False
+            response.message = str(err)
+            return response
+        except Exception as err:  # keep serving whatever one request does
+            self.get_logger().error(f'parse failed: {err!r}')
+            response.success = False
+            response.message = f'internal error: {err!r}'
+            return response
+        response.success = True
+        response.message = ''
+        response.is_navigation = result.is_navigation
+        response.navigation_confidence = float(result.navigation_confidence)
+        response.subgoal_type = result.subgoal_type
+        response.subgoal_type_confidence = float(result.subgoal_type_confidence)
+        response.target = result.target
+        response.target_confidence = float(result.target_confidence)
+        response.container = result.container
+        response.container_confidence = float(result.container_confidence)
+        return response
+
+
+def main(args: list[str] | None = None) -> None:
+    use_loopback()
+    rclpy.init(args=args)
+    node = None
+    try:
+        node = ParserNode()
+        rclpy.spin(node)
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    finally:
+        if node is not None:
+            node.destroy_node()
+        if rclpy.ok():
+            rclpy.shutdown()
+
+
+if __name__ == '__main__':
+    main()
