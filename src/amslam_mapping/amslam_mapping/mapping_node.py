@@ -67,6 +67,11 @@ RESET_SERVICE = '/amslam/mapping/reset'
 ORACLE = 'oracle'
 FRAME_STREAMS = ('rgb', 'state', 'depth', 'ids')
 MAX_WAIT_FRAMES = 10
+# The latched table is published once per step: a deeper reader history keeps every step's
+# (a depth-1 reader keeps only the newest when several arrive between two callbacks).
+TABLE_QOS = QoSProfile(depth=50, reliability=ReliabilityPolicy.RELIABLE,
+                       durability=DurabilityPolicy.TRANSIENT_LOCAL)
+TABLES_KEPT = 64
 
 
 def _key(header: Any) -> int:
@@ -94,7 +99,7 @@ class MappingNode(Node):
         self.detector = OracleDetector({})
         self.pipeline = MappingPipeline(self.predictor, self.detector, tau=tau)
         self.grouper = StampGrouper(FRAME_STREAMS)
-        self.tables = StampedHistory()
+        self.tables = StampedHistory(keep=TABLES_KEPT)
         self._table: dict[int, tuple[str, str]] | None = None
         self._tables_per_step = False
         self._waiting: list[StampGroup] = []
@@ -128,7 +133,7 @@ class MappingNode(Node):
         self.create_subscription(AgentState, '/amslam/agent_state', self._collector('state'),
                                  STEP_QOS)
         self.create_subscription(InstanceTable, '/sim/gt/instance_table', self._on_table,
-                                 LATCHED_QOS)
+                                 TABLE_QOS)
         self.create_subscription(ExplorationCommand, '/amslam/exploration/cmd', self._on_command,
                                  STEP_QOS)
 
@@ -187,9 +192,9 @@ class MappingNode(Node):
     def _drain(self) -> None:
         """Process released frames in order. A frame waits (for at most MAX_WAIT_FRAMES frames
         behind it) for its instance table (a new episode's first frame: one of this episode;
-        once sim_node is seen to publish one per step: the one of its stamp) and, when it
-        answers an exploration command, for that command (topics are not ordered among each
-        other: the frame may overtake the command)."""
+        once sim_node is seen to publish one per step: the one of its stamp, or any later one)
+        and, when it answers an exploration command, for that command (topics are not ordered
+        among each other: the frame may overtake the command)."""
         while self._waiting:
             group = self._waiting[0]
             ready = self._table_ready(group) and self._command_ready(group)
@@ -205,8 +210,8 @@ class MappingNode(Node):
         state = group.items['state']
         if self.episode.starts_episode(state.step_count):
             return self.tables.latest(group.stamp, self._start_key) is not None
-        if self._tables_per_step:
-            return self.tables.latest(group.stamp, group.stamp - 1) is not None
+        if self._tables_per_step and self.tables.newest_stamp() < group.stamp:
+            return False  # its own table is still on its way
         return self.tables.latest(group.stamp) is not None
 
     def _command_ready(self, group: StampGroup) -> bool:

@@ -134,6 +134,10 @@ class StampedHistory:
         self._items.sort(key=lambda p: p[0])
         del self._items[:-self.keep]
 
+    def newest_stamp(self) -> int:
+        """The stamp of the newest item (-1 when there is none)."""
+        return self._items[-1][0] if self._items else -1
+
     def latest(self, at_or_before: int, after: int | None = None) -> Any | None:
         """Newest item with ``after < stamp <= at_or_before`` (None if there is none)."""
         for stamp, item in reversed(self._items):
