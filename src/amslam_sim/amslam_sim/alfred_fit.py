@@ -26,6 +26,7 @@ from collections import Counter, deque
 from collections.abc import Iterable
 from dataclasses import dataclass, field
 
+from amslam_sim.alfred_coords import GridPose
 from amslam_sim.alfred_evidence import FixedEvidence, FloorPlanEvidence
 from amslam_sim.alfred_rects import (
     Rect,
@@ -58,8 +59,8 @@ MIN_SIZE_M = 0.06
 WALL_GAP_CELLS = 4
 FREE_SEARCH_M = 2.0
 FREE_BAND_M = 0.3
-VOTE_WEIGHT_M = 0.3
-SIDE_VOTE_WEIGHT_M = 0.3
+VOTE_WEIGHT_M = 1.0
+SIDE_VOTE_WEIGHT_M = 0.1  # experts open drawers and cabinets from beside them
 
 
 @dataclass
@@ -78,6 +79,15 @@ class FixedSpec:
     hosted: list[str] = field(default_factory=list)
     holes: list[Rect] = field(default_factory=list)
     contents: list[tuple[str, Vec3]] = field(default_factory=list)
+    poses: list[GridPose] = field(default_factory=list)  # where experts interact with it
+
+    def viewer_right_m(self) -> float:
+        """Mean offset of the experts' positions to the right of a viewer facing its front."""
+        if not self.poses:
+            return 0.0
+        ri, rj = heading((self.facing_deg + 270) % 360)
+        return sum((p.i * GRID_M - self.anchor[0]) * ri + (p.j * GRID_M - self.anchor[1]) * rj
+                   for p in self.poses) / len(self.poses)
 
     @property
     def rect(self) -> Rect:
@@ -115,7 +125,8 @@ def room_type(floor_plan: str) -> str:
 
 def free_distance(anchor: Vec3, facing_deg: int, free: frozenset[Cell]) -> float:
     """Metres from the anchor, straight ahead along a direction, to the nearest free cell whose
-    centre lies within FREE_BAND_M of that line (inf: none within FREE_SEARCH_M)."""
+    centre lies within FREE_BAND_M of that line and within 45 degrees of it (distance ahead plus
+    distance aside; inf: none within FREE_SEARCH_M)."""
     di, dj = heading(facing_deg)
     ci, cj = _cell(anchor[0], anchor[1])
     reach = int(FREE_SEARCH_M / GRID_M) + 1
@@ -126,24 +137,33 @@ def free_distance(anchor: Vec3, facing_deg: int, free: frozenset[Cell]) -> float
                 continue
             dx, dy = i * GRID_M - anchor[0], j * GRID_M - anchor[1]
             fwd, lat = dx * di + dy * dj, dx * dj - dy * di
-            if 0 < fwd <= FREE_SEARCH_M and abs(lat) <= FREE_BAND_M:
-                best = min(best, fwd + 0.5 * abs(lat))
+            if abs(lat) <= min(fwd, FREE_BAND_M) and fwd <= FREE_SEARCH_M:
+                best = min(best, fwd + abs(lat))
     return best
 
 
+def _side(anchor: Vec3, pose: GridPose) -> int:
+    """The side of the object an agent stands on (the dominant axis of anchor -> agent)."""
+    dx, dy = pose.i * GRID_M - anchor[0], pose.j * GRID_M - anchor[1]
+    if abs(dx) > abs(dy):
+        return 90 if dx > 0 else 270
+    return 0 if dy > 0 else 180
+
+
 def facing_of(ev: FixedEvidence, anchor: Vec3, free: frozenset[Cell]) -> int:
-    """Front direction: towards the free floor nearest the object, straight ahead of it; when
-    two sides are about as near, the side the experts stand on (opposite to their rotation)."""
+    """Front direction. Drawers and cabinets, which experts open from beside them: towards the
+    free floor nearest straight ahead. Everything else: the side most expert interactions stand
+    on (the free floor nearest straight ahead breaks ties and decides when there are none)."""
     votes: Counter[int] = Counter()
-    if ev.openable_pose is not None:
-        votes[(ev.openable_pose.rotation_deg + 180) % 360] += 2
-    for pose, _action in ev.poses:
-        votes[(pose.rotation_deg + 180) % 360] += 1
+    poses = [p for p, _a in ev.poses] + ([ev.openable_pose] if ev.openable_pose else [])
+    for pose in poses:
+        votes[_side(anchor, pose)] += 1
     total = max(sum(votes.values()), 1)
-    weight = VOTE_WEIGHT_M if ev.object_type not in EMBEDDED else SIDE_VOTE_WEIGHT_M
+    weight = SIDE_VOTE_WEIGHT_M if ev.object_type in EMBEDDED else VOTE_WEIGHT_M
 
     def score(r: int) -> tuple[float, float, int]:
-        return free_distance(anchor, r, free) - weight * votes[r] / total, -votes[r], r
+        ahead = min(free_distance(anchor, r, free), FREE_SEARCH_M + 0.5)
+        return ahead - weight * votes[r] / total, -votes[r], r
 
     return min((0, 90, 180, 270), key=score)
 
@@ -240,8 +260,10 @@ def _initial(ev: FloorPlanEvidence, f: FixedEvidence, free: frozenset[Cell]) -> 
         back = t.depth / 2 - PROUD_M
         cx, cy = cx - di * back, cy - dj * back
     rect = oriented(cx, cy, t.width, t.depth, facing)
-    return FixedSpec(f.object_id, f.object_type, anchor, facing, [rect], 0.0, t.height,
+    spec = FixedSpec(f.object_id, f.object_type, anchor, facing, [rect], 0.0, t.height,
                      t.level if not t.relative else anchor[2] + t.level)
+    spec.poses = [p for p, _a in f.poses]
+    return spec
 
 
 OPEN_AT_START: tuple[str, ...] = ('Box',)  # experts put things into boxes without opening them
@@ -480,20 +502,45 @@ def _support(spec: FixedSpec, specs: dict[str, FixedSpec]) -> FixedSpec | None:
     return best[2] if best else None
 
 
+def host_facing(spec: FixedSpec, host_rect: Rect, free: frozenset[Cell]) -> int:
+    """The side of the host's footprint that faces free floor, nearest the anchor (the
+    current facing when no side does)."""
+    ax, ay, _ = spec.anchor
+    best: tuple[float, int] | None = None
+    for f in (0, 90, 180, 270):
+        di, dj = heading(f)
+        edge = front_edge(host_rect, f)
+        to_side = abs(edge - (ax if di else ay))
+        for k in range(1, 4):
+            x = (edge + di * 0.15 * k) if di else ax
+            y = (edge + dj * 0.15 * k) if dj else ay
+            if any(_cell(x + dj * w, y - di * w) in free for w in (-0.2, 0.0, 0.2)):
+                if best is None or (to_side, f) < best:
+                    best = (to_side, f)
+                break
+    return best[1] if best else spec.facing_deg
+
+
 def _proud(spec: FixedSpec, host: FixedSpec, free: frozenset[Cell]) -> Rect:
-    """Footprint of a drawer / cabinet whose front is 1 cm in front of its host's front."""
+    """Footprint of a drawer / cabinet whose front is 1 cm in front of its host's front (the
+    side of the host facing free floor), its width the class's, grown to its contents."""
     ax, ay, _ = spec.anchor
     rect = min(host.rects, key=lambda r: distance(r, ax, ay))
-    f = spec.facing_deg
+    f = spec.facing_deg = host_facing(spec, rect, free)
     t = template(spec.object_type)
     front = front_edge(rect, f) + PROUD_M * (1 if f in (0, 90) else -1)
     di, dj = heading(f)
     back = front - t.depth * (di + dj)
-    lateral = spec.rect
+    centre = ay if di else ax
+    lo, hi = centre - t.width / 2, centre + t.width / 2
+    for _type, (x, y, _z) in spec.contents:
+        v = y if di else x
+        if abs(v - centre) <= t.width / 2 + t.reach_m:
+            lo, hi = min(lo, v - 0.04), max(hi, v + 0.04)
     if f % 180 == 0:
-        out = (lateral[0], min(front, back), lateral[2], max(front, back))
+        out = (lo, min(front, back), hi, max(front, back))
     else:
-        out = (min(front, back), lateral[1], max(front, back), lateral[3])
+        out = (min(front, back), lo, max(front, back), hi)
     clipped = clip_to_blocked(out, free, (ax, ay), CLEARANCE_M)
     return clipped if clipped is not None else spec.rect
 

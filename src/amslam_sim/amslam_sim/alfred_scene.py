@@ -27,7 +27,7 @@ from amslam_sim.alfred_rects import Rect, contains, distance, subtract_all
 from amslam_sim.alfred_rules import AlfredTables, scene_rules
 from amslam_sim.alfred_templates import template
 from amslam_sim.catalogue import KINDS, kind
-from amslam_sim.geometry import GRID_M, Box, Surface
+from amslam_sim.geometry import GRID_M, Box, Surface, heading
 from amslam_sim.geometry import Frame as LocalFrame
 from amslam_sim.scene import Pose, Scene, SceneObject
 from amslam_sim.scene_builder import SceneBuilder, floor_grid, make_object
@@ -35,6 +35,9 @@ from amslam_sim.shapes import GAP, block
 
 Vec3 = tuple[float, float, float]
 BASINS = ('SinkBasin', 'BathtubBasin')
+# One door: it opens on the side away from where the experts stand (AI2-THOR showed them the
+# inside from there).
+SINGLE_DOOR = ('Microwave',)
 # Open containers whose contents lie on each other: an object keeps its height from the data.
 HEAPS = ('GarbageCan', 'LaundryHamper', 'BathtubBasin', 'SinkBasin')
 _TABLE_LIKE = ('Dresser', 'Desk', 'SideTable', 'TVStand', 'DiningTable', 'CoffeeTable')
@@ -91,6 +94,24 @@ def _bed(spec: FixedSpec) -> SceneObject:
                        facing_deg=f, blocks_floor=True)
 
 
+def _toilet(spec: FixedSpec) -> SceneObject:
+    """Bowl and seat at the front; the tank, whose lid holds things, behind the anchor."""
+    r, f = spec.rect, spec.facing_deg
+    frame = LocalFrame(*r, facing_deg=f)
+    w, d, top = frame.width, frame.depth, spec.level
+    di, dj = heading(f)
+    ahead = (r[2] if di > 0 else r[0] if di < 0 else r[3] if dj > 0 else r[1])
+    front_to_anchor = abs(ahead - (spec.anchor[0] if di else spec.anchor[1]))
+    split = min(max(0.15, front_to_anchor - 0.05), d - 0.15)
+    seat_h = min(0.45, top - 0.1)
+    boxes = [frame.box(0.05, w - 0.05, 0, split - GAP, 0.0, seat_h),
+             frame.box(0, w, split, d, 0.0, top)]
+    surfaces = [frame.surface(0.01, w - 0.01, split + 0.01, d - 0.01, top),
+                frame.surface(0.06, w - 0.06, 0.02, split - 0.02, seat_h)]
+    return SceneObject(spec.object_id, spec.object_type, shape=boxes, surfaces=surfaces,
+                       facing_deg=f, blocks_floor=True)
+
+
 def _shelf_board(spec: FixedSpec) -> SceneObject:
     r = spec.rect
     return SceneObject(spec.object_id, spec.object_type,
@@ -117,6 +138,8 @@ def fixed_object(spec: FixedSpec, specs: dict[str, FixedSpec]) -> SceneObject:
         return _bed(spec)
     if t == 'Shelf':
         return _shelf_board(spec)
+    if t == 'Toilet':
+        return _toilet(spec)
     blocks = template(t).floor_standing and spec.host is None
     try:
         obj = make_object(t, spec.rect, spec.z0, spec.height, facing_deg=spec.facing_deg,
@@ -128,7 +151,30 @@ def fixed_object(spec: FixedSpec, specs: dict[str, FixedSpec]) -> SceneObject:
                           facing_deg=spec.facing_deg, blocks_floor=blocks)
     if t == 'Drawer':
         obj.surfaces = [dataclasses.replace(s, clearance=math.inf) for s in obj.surfaces]
+    if t in SINGLE_DOOR and spec.viewer_right_m() > 0:
+        obj.shape_open = _mirror_doors(obj, spec)
     return dataclasses.replace(obj, object_id=spec.object_id)
+
+
+def _mirror_doors(obj: SceneObject, spec: FixedSpec) -> list[Box]:
+    """Open shape with its door(s) (what sticks out of the front) hinged on the other side, so
+    that the door does not stand between the experts' side and the inside."""
+    closed = obj.closed_bbox
+    f = spec.facing_deg % 360
+    axis = 0 if f in (0, 180) else 1
+    centre = closed.centre[axis]
+    out = []
+    for b in obj.shape_open:
+        outside = (b.lo[1] >= closed.hi[1] - 1e-6 if f == 0 else b.hi[1] <= closed.lo[1] + 1e-6
+                   if f == 180 else b.lo[0] >= closed.hi[0] - 1e-6 if f == 90
+                   else b.hi[0] <= closed.lo[0] + 1e-6)
+        if not outside:
+            out.append(b)
+            continue
+        lo, hi = list(b.lo), list(b.hi)
+        lo[axis], hi[axis] = 2 * centre - b.hi[axis], 2 * centre - b.lo[axis]
+        out.append(Box((lo[0], lo[1], lo[2]), (hi[0], hi[1], hi[2])))
+    return out
 
 
 def wall_object(index: int, r: Rect, height: float) -> SceneObject:
