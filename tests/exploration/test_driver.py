@@ -203,10 +203,25 @@ def test_random_exploration_recovers_from_a_wrong_map():
     assert len(executed) <= 500
 
 
-def test_random_policy_needs_navigable_and_stops_when_nothing_reachable():
+def test_random_policy_needs_navigable_and_never_stops_by_itself():
+    """Nothing reachable on the map (a small room, post-processed away): random actions, so
+    that the map can grow; exploration ends by the budget or the failures (paper, Ablation I)."""
     p = RandomExplorationPolicy(initial_rotations=0)
     p.reset(ExplorationTask())
     with pytest.raises(ValueError):
         p.act(ExplorationObservation(START_POSE, 30))
     nav = np.zeros((37, 37), dtype=bool)
-    assert p.act(ExplorationObservation(START_POSE, 30, navigable=nav)) == 'Stop'
+    actions = [p.act(ExplorationObservation(START_POSE, 30, navigable=nav)) for _ in range(60)]
+    assert 'Stop' not in actions
+    assert set(actions) == {'MoveAhead', 'RotateLeft', 'RotateRight'}
+    again = RandomExplorationPolicy(initial_rotations=0)
+    assert [again.act(ExplorationObservation(START_POSE, 30, navigable=nav))
+            for _ in range(60)] == actions                      # seeded
+
+
+def test_random_exploration_of_a_closet_ends_by_the_budget():
+    truth = np.zeros((37, 37), dtype=bool)
+    truth[17:20, 18] = True                                     # a 1-cell-wide closet
+    driver = ExplorationDriver(RandomExplorationPolicy(seed=3))
+    run(driver, GridWorld(truth), navigable=np.zeros((37, 37), dtype=bool))
+    assert driver.stop_reason in ('failures', 'steps')

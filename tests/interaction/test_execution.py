@@ -337,3 +337,19 @@ def test_no_expert_navigation_again_for_a_first_action_or_with_the_planner() -> 
     result = ExecutionPhase(planner, hidden, OracleInteractionPolicy(), ExecutionConfig()).run(
         [goto, replace(pick, container='Cabinet')])
     assert planner.expert_calls == [] and result.subgoals_completed == 1
+
+
+def test_only_the_first_interaction_after_a_navigation_opens_what_it_went_for() -> None:
+    """Goto (for the Microwave the apple is in), Slice the apple, Put the knife on the counter
+    right there: the Put must not open the microwave again."""
+    route = ExpertOutcome(True, 'ok', (), 0.0, 0.0, 0, 30)
+    robot = FakeRobot(expert=route)
+    masks = PositionMasks(robot, lambda t, r: True)
+    goto = Subgoal(0, 'GotoLocation', 'Apple', 'Microwave', object_ids=('Microwave|1',))
+    cut = Subgoal(1, 'SliceObject', 'Apple', 'Microwave', object_ids=('Apple|2', 'Knife|3'))
+    put = Subgoal(2, 'PutObject', 'Knife', receptacle='CounterTop',
+                  object_ids=('Knife|3', 'CounterTop|4'))
+    result = ExecutionPhase(robot, masks, OracleInteractionPolicy(),
+                            ExecutionConfig(navigation='expert')).run([goto, cut, put])
+    assert robot.actions == ['OpenObject', 'SliceObject', 'CloseObject', 'PutObject']
+    assert result.subgoals_completed == 3

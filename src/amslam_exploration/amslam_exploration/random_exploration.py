@@ -9,8 +9,11 @@
 4. On arrival (or when the target becomes unreachable) sample again. A MoveAhead that did not
    move the agent marks that transition blocked for the rest of the task.
 
-The policy answers Stop only when no reachable boundary cell is left; otherwise exploration
-ends by the driver's budget (500 steps, 4 failures).
+The paper repeats step 2-3 "until the stop condition is satisfied", and this strategy has no
+Stop of its own: exploration ends by the driver's budget (500 steps, 4 failures). When no
+boundary cell can be reached (a small room whose post-processed navigable area does not reach
+past the agent yet), the policy takes a uniformly random navigation action (MoveAhead,
+RotateLeft, RotateRight; same RNG) so that the map can grow, instead of stopping.
 """
 
 from __future__ import annotations
@@ -21,8 +24,9 @@ from amslam_mapping.map_frame import MapPose
 from amslam_planning.dijkstra import plan_path, reachable_cells
 from amslam_planning.errors import NoPathError
 
-from .augmentation import STOP
 from .policy import ExplorationObservation, ExplorationPolicy, ExplorationTask
+
+RANDOM_ACTIONS = ('MoveAhead', 'RotateLeft', 'RotateRight')
 
 
 def navigable_boundary(navigable: np.ndarray) -> np.ndarray:
@@ -39,7 +43,7 @@ class RandomExplorationPolicy(ExplorationPolicy):
     Args:
         seed: RNG seed.
         initial_rotations: RotateRights before the first sample (4).
-        max_samples: targets tried per step before giving up with Stop.
+        max_samples: targets tried per step before falling back to a random action.
     """
 
     def __init__(self, seed: int = 0, initial_rotations: int = 4, max_samples: int = 20) -> None:
@@ -95,7 +99,7 @@ class RandomExplorationPolicy(ExplorationPolicy):
             if self.target is None:
                 self.target = self._sample(nav, free, pose)
                 if self.target is None:
-                    return STOP
+                    break
             try:
                 actions = plan_path(free, pose, (*self.target, None), self.blocked)
             except NoPathError:
@@ -103,4 +107,4 @@ class RandomExplorationPolicy(ExplorationPolicy):
             if actions:
                 return actions[0]
             self.target = None
-        return STOP
+        return RANDOM_ACTIONS[int(self.rng.integers(len(RANDOM_ACTIONS)))]

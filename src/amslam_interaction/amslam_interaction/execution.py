@@ -209,6 +209,7 @@ class _NavigationContext:
     tries: list[int] = field(default_factory=list)
     object_ids: tuple[str, ...] = ()
     index: int = -1
+    interactions: int = 0
 
 
 class ExecutionPhase:
@@ -415,8 +416,12 @@ class ExecutionPhase:
 
     def _interact(self, sg: Subgoal) -> bool:
         s = self.robot.state()
+        # the instance the navigation went for is the first interaction's (the expert's first
+        # action after it); a later subgoal without a navigation of its own does not inherit it
+        lead = self._nav.object_ids if self._nav.interactions == 0 else ()
+        self._nav.interactions += 1
         ctx = InteractionContext(s.held_type, s.held_id, self._nav.target, self._nav.container,
-                                 self._nav.object_ids)
+                                 lead)
         try:
             steps = self.policy.plan(sg, ctx)
         except InteractionPlanError as err:
