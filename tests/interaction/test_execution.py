@@ -237,7 +237,12 @@ def test_expert_navigation_keeps_its_horizon_and_does_not_backtrack() -> None:
     result = phase(robot, {'Apple': {45: 9}}, navigation='expert', expert_displacement_cells=1,
                    expert_random_horizon=True, seed=7).run([replace(GOTO_APPLE, index=3),
                                                             PICK_APPLE])
-    assert robot.expert_calls == [(3, 1, True, 10)]
+    (call,) = robot.expert_calls
+    assert call[:3] == (3, 1, True)
+    again = FakeRobot(expert=expert, interact=lambda *a: False)
+    phase(again, {'Apple': {45: 9}}, navigation='expert', expert_displacement_cells=1,
+          expert_random_horizon=True, seed=7).run([replace(GOTO_APPLE, index=3), PICK_APPLE])
+    assert again.expert_calls == [call]                  # the same seed gives the same draw
     assert robot.actions == ['RotateLeft', 'MoveAhead', 'LookDown', 'PickupObject']
     assert robot.plan_calls == []
     wp = result.waypoints[0]
@@ -318,7 +323,7 @@ def test_expert_navigation_again_between_the_actions_of_a_subgoal() -> None:
                             ExecutionConfig(navigation='expert')).run([goto, pick])
     assert robot.actions == ['RotateRight', 'OpenObject', 'MoveAhead', 'PickupObject',
                              'CloseObject']
-    assert robot.expert_calls == [(0, 0, False, 0), (0, 0, False, 0)]
+    assert [c[:3] for c in robot.expert_calls] == [(0, 0, False), (0, 0, False)]
     assert ('Bowl', 'Bowl|2') in masks.queries and ('Cabinet', 'Cabinet|4') in masks.queries
     assert result.subgoals_completed == 2 and 'ORACLE expert re-navigation' in result.log[1]
 
@@ -330,7 +335,7 @@ def test_no_expert_navigation_again_for_a_first_action_or_with_the_planner() -> 
     pick = Subgoal(1, 'PickupObject', 'Bowl', object_ids=('Bowl|2',))
     ExecutionPhase(robot, masks, OracleInteractionPolicy(),
                    ExecutionConfig(navigation='expert')).run([GOTO_APPLE, pick])
-    assert robot.expert_calls == [(0, 0, False, 0)]    # the first action's pose is the expert's
+    assert len(robot.expert_calls) == 1      # the first action's pose is the expert's
     planner = FakeRobot(plans=[PlanOutcome(True, 'ok', '', WP, ())])
     hidden = PositionMasks(planner, lambda t, r: t == 'Cabinet')
     goto = Subgoal(0, 'GotoLocation', 'Bowl', 'Cabinet', object_ids=('Cabinet|4',))
@@ -353,3 +358,20 @@ def test_only_the_first_interaction_after_a_navigation_opens_what_it_went_for() 
                             ExecutionConfig(navigation='expert')).run([goto, cut, put])
     assert robot.actions == ['OpenObject', 'SliceObject', 'CloseObject', 'PutObject']
     assert result.subgoals_completed == 3
+
+
+def test_random_draws_differ_between_subgoals_and_episodes() -> None:
+    """The expert's perturbation seeds mix the seed, the episode and the subgoal: consecutive
+    small seeds would give numpy's first draws alike (the same random horizon everywhere)."""
+    route = ExpertOutcome(True, 'ok', (), 0.0, 0.0, 0, 30)
+
+    def seeds(episode: tuple[int, ...]) -> list[int]:
+        robot = FakeRobot(expert=route)
+        subgoals = [replace(GOTO_APPLE, index=i) for i in (0, 2, 4)]
+        phase(robot, {}, navigation='expert', expert_random_horizon=True).run(subgoals, episode)
+        return [c[3] for c in robot.expert_calls]
+
+    first, other = seeds((0, 0)), seeds((1, 0))
+    assert len(set(first)) == 3 and not set(first) & set(other)
+    assert seeds((0, 0)) == first
+    assert len({int(np.random.default_rng(s).choice(7)) for s in first + other}) > 1

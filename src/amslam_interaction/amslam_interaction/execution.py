@@ -221,7 +221,8 @@ class ExecutionPhase:
         self.masks = masks
         self.policy = policy
         self.config = config or ExecutionConfig()
-        self.rng = np.random.default_rng(self.config.seed)
+        self._episode_key: tuple[int, ...] = ()
+        self.rng = np.random.default_rng(self._seed_sequence())
         self._notes: list[str] = []
         self._nav = _NavigationContext()
         self._waypoints: list[WaypointInfo] = []
@@ -229,9 +230,14 @@ class ExecutionPhase:
         self._last_action = ''
 
     # -- the phase ------------------------------------------------------------------------------
-    def run(self, subgoals: Sequence[Subgoal]) -> ExecutionResult:
-        """Every subgoal in order; see the module docstring."""
-        self.rng = np.random.default_rng(self.config.seed)
+    def run(self, subgoals: Sequence[Subgoal], episode_key: Sequence[int] = ()) -> ExecutionResult:
+        """Every subgoal in order; see the module docstring.
+
+        ``episode_key`` (e.g. the task's split index and seed) enters every random draw with
+        the configured seed, so that episodes draw independently and reproducibly.
+        """
+        self._episode_key = tuple(int(k) for k in episode_key)
+        self.rng = np.random.default_rng(self._seed_sequence())
         self._nav = _NavigationContext()
         self._waypoints = []
         self._blocked = []
@@ -254,6 +260,14 @@ class ExecutionPhase:
             result.log.append(self._line(sg, ok, start_steps))
         result.waypoints = list(self._waypoints)
         return result
+
+    def _seed_sequence(self, *extra: int) -> np.random.SeedSequence:
+        return np.random.SeedSequence([self.config.seed, *self._episode_key, *extra])
+
+    def _expert_seed(self, subgoal_index: int) -> int:
+        """A well-mixed seed for the expert's perturbations of one navigation subgoal (small
+        consecutive seeds make numpy's first draws alike)."""
+        return int(self._seed_sequence(subgoal_index).generate_state(1)[0])
 
     def _line(self, sg: Subgoal, ok: bool, start_steps: int, end: str = '') -> str:
         try:
@@ -318,7 +332,7 @@ class ExecutionPhase:
     def _navigate_expert(self, sg: Subgoal) -> bool:
         cfg = self.config
         route = self.robot.expert_navigation(sg.index, cfg.expert_displacement_cells,
-                                             cfg.expert_random_horizon, cfg.seed + sg.index)
+                                             cfg.expert_random_horizon, self._expert_seed(sg.index))
         if not route.success:
             self._note(f'ORACLE expert navigation refused: {route.message}')
             return False
@@ -475,7 +489,7 @@ class ExecutionPhase:
         if self.config.navigation != 'expert' or self._nav.index < 0:
             return False
         route = self.robot.expert_navigation(self._nav.index, 0, False,
-                                             self.config.seed + self._nav.index)
+                                             self._expert_seed(self._nav.index))
         if not route.success or not route.actions:
             self._note('ORACLE expert re-navigation: '
                        + (route.message if not route.success else 'already there'))

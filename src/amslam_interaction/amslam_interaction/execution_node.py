@@ -302,7 +302,8 @@ class ExecutionNode(Node):
         except RobotError as err:
             raise SubgoalSourceError(f'{self.subgoal_source} subgoals: {err}') from err
         phase = ExecutionPhase(NodeRobot(self, first), self.masks, self.policy, self.config)
-        result = phase.run(subgoals)
+        task = request.task
+        result = phase.run(subgoals, episode_key=(int(task.index), int(task.seed)))
         response.success = result.stop_reason != ERROR
         response.message = result.message
         response.stop_reason = result.stop_reason
