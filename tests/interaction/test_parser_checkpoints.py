@@ -72,6 +72,7 @@ def test_shipped_data_hash_matches_the_data() -> None:
     assert meta['data']['held_out_floor_plans'] == sorted(alfred_data.held_out_floor_plans())
 
 
+@lru_cache(maxsize=1)
 def _measured() -> tuple[dict, dict]:
     subs, tgts = _sample()
     learned = evaluate(LearnedPredictor.of(_parser()), subs, tgts)

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import os
 import threading
+import time
 from collections.abc import Iterator
 
 import pytest
@@ -33,6 +34,7 @@ def client() -> Iterator:
     caller = rclpy.create_node('parser_test_client', context=context)
     executor = SingleThreadedExecutor(context=context)
     executor.add_node(server)
+    executor.add_node(caller)
     spinner = threading.Thread(target=executor.spin, daemon=True)
     spinner.start()
     cli = caller.create_client(ParseInstruction, SERVICE_NAME)
@@ -42,7 +44,9 @@ def client() -> Iterator:
         request = ParseInstruction.Request(instruction=instruction,
                                            next_instruction=next_instruction)
         future = cli.call_async(request)
-        rclpy.spin_until_future_complete(caller, future, timeout_sec=20.0)
+        deadline = time.monotonic() + 20.0
+        while not future.done() and time.monotonic() < deadline:
+            time.sleep(0.005)
         assert future.done(), 'no answer within 20 s'
         return future.result()
 

@@ -36,13 +36,10 @@ DEV_SPLIT = 'alfred_dev_unseen'
 FIXED_SAMPLE_SPLIT = DEV_SPLIT
 FIXED_SAMPLE_TRAJECTORIES = 60  # the first 60 trajectories of alfred_dev_unseen, in file order
 VOCAB_MIN_COUNT = 2
-# Per-parser departures from TrainSettings' defaults. The target parser must tell apart rare
-# names ("butter knife", "floor lamp"): replacing its input words by <unk> cost about a point of
-# dev accuracy in a 3-epoch comparison (0.818 with 0.1, 0.827 without), so it trains without.
-SETTINGS_OVERRIDES: dict[str, dict[str, Any]] = {
-    'subgoal_parser': {},
-    'target_parser': {'word_dropout': 0.0},
-}
+# Per-parser departures from TrainSettings' defaults (none in the shipped checkpoints). Candidate:
+# {'target_parser': {'word_dropout': 0.0}} scored 0.827 instead of 0.818 target-and-container
+# accuracy on alfred_dev_unseen in a 3-epoch comparison (docs/parsers.md).
+SETTINGS_OVERRIDES: dict[str, dict[str, Any]] = {}
 
 
 def _git_commit() -> str | None:

@@ -2,7 +2,7 @@
 
 Alignment: annotation ``high_descs[i]`` describes ``plan.high_pddl[i]``. The plans end with a
 ``NoOp`` in most trajectories and without one in some; an annotation whose number of
-instructions differs from the number of non-NoOp subgoals (27 of 21,025 in ALFRED's train) is
+instructions differs from the number of non-NoOp subgoals (21 of 21,025 in ALFRED's train) is
 skipped, as its alignment is unknown.
 
 Subgoal labels: the type of ``high_pddl[i]`` (one of ``SUBGOAL_TYPES``) and whether it is
