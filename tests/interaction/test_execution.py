@@ -375,3 +375,34 @@ def test_random_draws_differ_between_subgoals_and_episodes() -> None:
     assert len(set(first)) == 3 and not set(first) & set(other)
     assert seeds((0, 0)) == first
     assert len({int(np.random.default_rng(s).choice(7)) for s in first + other}) > 1
+
+
+def test_taking_an_object_again_asks_for_the_route_of_its_pickup_subgoal() -> None:
+    """Heat: after the microwave's toggles the apple is taken out again; the expert's route
+    for that is the one of the navigation before the apple's PickupObject subgoal (0), not of
+    the one before the HeatObject (2)."""
+    routes = [ExpertOutcome(True, 'ok', (), 0.0, 0.0, 0, 30),          # Goto 0
+              ExpertOutcome(True, 'ok', (), 0.0, 0.0, 0, 30),          # Goto 2
+              ExpertOutcome(True, 'ok', ('MoveAhead',), 0.0, 0.25, 0, 30)]  # again, for 0
+    robot = FakeRobot(expert=routes, s=RobotState(0.0, 0.0, 0, 30))
+    taken = {'n': 0}
+
+    def visible(t: str, r: FakeRobot) -> bool:
+        return t != 'Apple' or r.s.y > 0.1 or taken['n'] == 0
+
+    def interact(action: str, t: str, h: int, r: FakeRobot) -> bool:
+        taken['n'] += action == 'PickupObject'
+        return True
+
+    robot.interact = interact
+    masks = PositionMasks(robot, visible)
+    subgoals = [Subgoal(0, 'GotoLocation', 'Apple', object_ids=('Apple|1',)),
+                Subgoal(1, 'PickupObject', 'Apple', object_ids=('Apple|1',)),
+                Subgoal(2, 'GotoLocation', 'Microwave', object_ids=('Microwave|2',)),
+                Subgoal(3, 'HeatObject', 'Apple', receptacle='Microwave',
+                        object_ids=('Apple|1', 'Microwave|2'))]
+    result = ExecutionPhase(robot, masks, OracleInteractionPolicy(),
+                            ExecutionConfig(navigation='expert')).run(subgoals)
+    assert [c[0] for c in robot.expert_calls] == [0, 2, 0]
+    assert result.subgoals_completed == 4, result.log
+    assert 'ORACLE expert re-navigation (subgoal 0)' in result.log[3]

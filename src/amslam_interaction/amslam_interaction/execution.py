@@ -30,6 +30,7 @@ subgoals are done, or before a step once the episode has ``max_failures`` failur
 
 from __future__ import annotations
 
+import itertools
 from abc import ABC, abstractmethod
 from collections.abc import Sequence
 from dataclasses import dataclass, field
@@ -222,6 +223,7 @@ class ExecutionPhase:
         self.policy = policy
         self.config = config or ExecutionConfig()
         self._episode_key: tuple[int, ...] = ()
+        self._subgoals: list[Subgoal] = []
         self.rng = np.random.default_rng(self._seed_sequence())
         self._notes: list[str] = []
         self._nav = _NavigationContext()
@@ -238,6 +240,7 @@ class ExecutionPhase:
         """
         self._episode_key = tuple(int(k) for k in episode_key)
         self.rng = np.random.default_rng(self._seed_sequence())
+        self._subgoals = list(subgoals)
         self._nav = _NavigationContext()
         self._waypoints = []
         self._blocked = []
@@ -467,7 +470,7 @@ class ExecutionPhase:
             if self._try_step(steps[k], ctx, horizon):
                 k += 1
                 continue
-            if k == 0 or k in renavigated or not self._renavigate():
+            if k == 0 or k in renavigated or not self._renavigate(steps[k]):
                 return k
             renavigated.add(k)
         return len(steps)
@@ -483,18 +486,38 @@ class ExecutionPhase:
             self._note(f'h {horizon}: {st} failed: {out.message}')
         return out.success
 
-    def _renavigate(self) -> bool:
-        """ORACLE (expert navigation only): the expert's route from the current state to the
-        interaction pose of the last navigation subgoal; True if it moved the agent there."""
+    def _renavigate(self, step: InteractionStep) -> bool:
+        """ORACLE (expert navigation only): the expert's route from the current state to where
+        ``step`` can be done; True if it moved the agent there.
+
+        The expert's navigation service leads to the pose of a navigation subgoal's *next*
+        subgoal's first action, judged in the current state: taking an object again (after
+        heating, cooling, cleaning it) is the first action of the PickupObject subgoal of that
+        instance, so the route of the navigation before that subgoal is asked for; any other
+        action asks for the route of the last navigation subgoal.
+        """
         if self.config.navigation != 'expert' or self._nav.index < 0:
             return False
-        route = self.robot.expert_navigation(self._nav.index, 0, False,
-                                             self._expert_seed(self._nav.index))
+        index = self._navigation_before_pickup(step) if step.action == 'PickupObject' else None
+        index = self._nav.index if index is None else index
+        route = self.robot.expert_navigation(index, 0, False, self._expert_seed(index))
         if not route.success or not route.actions:
             self._note('ORACLE expert re-navigation: '
                        + (route.message if not route.success else 'already there'))
             return False
         failed = self._run_actions(route.actions)
-        self._note(f'ORACLE expert re-navigation: {len(route.actions)} actions'
+        self._note(f'ORACLE expert re-navigation (subgoal {index}): {len(route.actions)} actions'
                    + (f', {failed.message}' if failed is not None else ''))
         return failed is None
+
+    def _navigation_before_pickup(self, step: InteractionStep) -> int | None:
+        """The navigation subgoal right before the PickupObject subgoal of ``step``'s
+        instance (the latest one), or None."""
+        if not step.object_id:
+            return None
+        found = None
+        for before, after in itertools.pairwise(self._subgoals):
+            if (before.is_navigation and after.type == 'PickupObject'
+                    and after.object_ids[:1] == (step.object_id,)):
+                found = before.index
+        return found
