@@ -191,3 +191,70 @@ def test_oracle_through_pipeline_lands_in_the_map_frame(frames):
     got = {(int(r), int(c)) for r, c in zip(*np.nonzero(dresser), strict=True)}
     assert got == {(17, 23), (18, 23), (17, 24), (18, 24)}
     assert slam.semantic_map.best_cell('Dresser', near=(18, 18)) == (18, 23)
+
+
+def reference_patch(frames_: list[Frame], table: dict[int, str], fill: int,
+                    cam: CameraModel) -> np.ndarray:
+    """The oracle patch the plain way: every pixel back-projected with CameraModel, counted in
+    Python dictionaries (no memo, no lookup tables)."""
+    floor, obstacle, seen, objects = {}, {}, {}, {}
+    for f in frames_:
+        pts = cam.backproject(f.depth_m, f.horizon_deg)
+        for v in range(0, pts.shape[0]):
+            for u in range(0, pts.shape[1]):
+                p = pts[v, u]
+                if not (np.isfinite(p).all() and f.depth_m[v, u] > 0):
+                    continue
+                i = 9 - math.floor(p[0] / 0.25 + 0.5)
+                j = 3 + math.floor(p[1] / 0.25 + 0.5)
+                if not (0 <= i < 10 and 0 <= j < 7):
+                    continue
+                seen[i, j] = seen.get((i, j), 0) + 1
+                if p[2] <= 0.1:
+                    floor[i, j] = floor.get((i, j), 0) + 1
+                if 0.1 < p[2] <= 1.5:
+                    obstacle[i, j] = obstacle.get((i, j), 0) + 1
+                c = map_channel(table.get(int(f.instance_ids[v, u]), 'Wall'))
+                if c is not None:
+                    objects[c, i, j] = 1
+    patch = np.zeros((21, 10, 7), np.float32)
+    for (c, i, j) in objects:
+        patch[c, i, j] = 1.0
+    for i in range(10):
+        for j in range(7):
+            patch[NAVIGABLE_CHANNEL, i, j] = floor.get((i, j), 0) >= 1 and not obstacle.get((i, j))
+    for ahead in range(fill, 0, -1):
+        i = 9 - ahead
+        for j in range(7):
+            if not seen.get((i, j)):
+                patch[NAVIGABLE_CHANNEL, i, j] = patch[NAVIGABLE_CHANNEL, i - 1, j]
+    patch[NAVIGABLE_CHANNEL, 9, 3] = 1.0
+    return patch
+
+
+def test_vectorised_counts_equal_the_plain_reference_on_simulator_frames() -> None:
+    """The fast path (memoised rays, id -> channel table, kept counts while the instance table
+    does not change) gives exactly the plain computation's patches."""
+    from amslam_sim.simulator import SimConfig, Simulator
+
+    sim = Simulator(SimConfig(width=60, height=60))
+    sim.reset_layout('kitchen', 0)
+    table = {i: v.object_type for i, v in sim.instance_table().items()}
+    shots = []
+    for action in ('LookDown', 'RotateRight', 'MoveAhead', 'LookUp', 'LookUp'):
+        sim.step(action)
+        obs = sim.observe()
+        shots.append(Frame(sim.state.horizon_deg, obs.rgb, obs.depth, obs.instance_ids))
+    content = 0.0
+    for fill in (0, 1):
+        cam = CameraModel(60, 60)
+        predictor = OracleLocalPredictor(table, camera=cam, fill_blind_rows=fill)
+        for k in range(len(shots)):
+            group = shots[max(0, k - 2):k + 1]
+            if len({f.horizon_deg for f in group}) < len(group):
+                group = group[-1:]
+            predictor.set_id_table(dict(table))            # the same table again: memo kept
+            got = predictor.predict(group)
+            np.testing.assert_array_equal(got, reference_patch(group, table, fill, cam))
+            content += float(got.sum()) - 1.0               # beyond the agent's own cell
+    assert content > 0                                       # the frames showed something
