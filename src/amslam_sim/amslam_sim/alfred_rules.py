@@ -15,11 +15,12 @@ from amslam_sim import alfred_data
 from amslam_sim.scene import SceneRules
 
 # Pieces SliceObject makes in a replica, per sliceable type: the piece type and how many. The
-# counts are the highest piece index ALFRED's experts use (``AppleSliced_2`` ... ``TomatoSliced_6``)
-# plus one, so every piece an expert handles exists.
+# counts are the highest piece index ALFRED's experts use in train + valid_seen (AppleSliced_2,
+# BreadSliced_8, LettuceSliced_7, PotatoSliced_8, TomatoSliced_6) plus one, so every piece an
+# expert handles exists.
 SLICE_PIECES: dict[str, tuple[str, int]] = {
-    'Apple': ('AppleSliced', 3), 'Bread': ('BreadSliced', 7), 'Egg': ('EggCracked', 1),
-    'Lettuce': ('LettuceSliced', 8), 'Potato': ('PotatoSliced', 8),
+    'Apple': ('AppleSliced', 3), 'Bread': ('BreadSliced', 9), 'Egg': ('EggCracked', 1),
+    'Lettuce': ('LettuceSliced', 8), 'Potato': ('PotatoSliced', 9),
     'Tomato': ('TomatoSliced', 7),
 }
 

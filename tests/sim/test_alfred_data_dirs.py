@@ -1,0 +1,85 @@
+"""Where the ALFRED data comes from: extra split files, the setting, and the errors."""
+
+from __future__ import annotations
+
+import gzip
+import json
+import shutil
+from pathlib import Path
+
+import pytest
+
+from amslam_sim import alfred_data, benchmark
+
+pytestmark = [
+    pytest.mark.data,
+    pytest.mark.skipif(not alfred_data.has_data(),
+                       reason='no ALFRED data directory (set AMSLAM_ALFRED_DATA)'),
+]
+
+
+def _mini_data_dir(tmp: Path, name: str = 'mini', n: int = 2) -> tuple[Path, list[dict]]:
+    """A data directory holding only ``<name>.jsonl.gz`` (n valid_seen trajectories)."""
+    src = alfred_data.data_dir()
+    trajs = list(alfred_data.load_split('alfred_valid_seen')[:n])
+    (tmp / 'layouts').mkdir(parents=True)
+    shutil.copyfile(src / 'constants.json', tmp / 'constants.json')
+    shutil.copyfile(src / 'splits.json', tmp / 'splits.json')
+    for fp in {t['scene']['floor_plan'] for t in trajs}:
+        for suffix in ('-layout.npy', '-objects.json', '-openable.json'):
+            shutil.copyfile(src / 'layouts' / f'{fp}{suffix}', tmp / 'layouts' / f'{fp}{suffix}')
+    with gzip.open(tmp / f'{name}.jsonl.gz', 'wt') as out:
+        for t in trajs:
+            out.write(json.dumps(t) + '\n')
+    return tmp, trajs
+
+
+def test_an_extra_file_loads_as_split_alfred_name(tmp_path):
+    from amslam_sim.alfred_replica import AlfredReplicaProvider
+
+    root, trajs = _mini_data_dir(tmp_path)
+    provider = AlfredReplicaProvider(str(root))
+    assert provider.splits() == ['alfred_mini']
+    assert provider.size('alfred_mini') == sum(len(t['turk_annotations']['anns']) for t in trajs)
+    last = provider.size('alfred_mini') - 1
+    spec = provider.episode('alfred_mini', last)
+    assert spec.task.task_id.startswith(trajs[1]['task_id'] + '/')
+    assert spec.scene.name == f"alfred/{trajs[1]['scene']['floor_plan']}"
+    assert [r.task_id for r in provider.trajectory_refs('alfred_mini')] == \
+        [t['task_id'] for t in trajs]
+
+
+def test_the_data_directory_is_a_setting(tmp_path, monkeypatch):
+    from amslam_sim.alfred_replica import AlfredReplicaProvider
+
+    root, _ = _mini_data_dir(tmp_path, 'other')
+    monkeypatch.setenv(alfred_data.ENV_VAR, str(root))
+    assert alfred_data.data_dir() == root
+    provider = AlfredReplicaProvider()
+    assert provider.splits() == ['alfred_other']
+    assert provider.size('alfred_other') > 0
+
+
+def test_missing_data_directory_is_a_clear_error(tmp_path, monkeypatch):
+    from amslam_sim.alfred_replica import AlfredReplicaProvider, AlfredUnavailableError
+    from amslam_sim.errors import SimError
+
+    missing = tmp_path / 'nowhere'
+    with pytest.raises(AlfredUnavailableError, match='nowhere') as info:
+        AlfredReplicaProvider(str(missing)).size('alfred_train')
+    assert isinstance(info.value, SimError)  # sim_node turns it into a refused reset
+    monkeypatch.setattr(alfred_data, 'candidate_dirs', lambda: [missing])
+    provider = AlfredReplicaProvider()
+    assert 'alfred_train' in provider.splits()  # names known, data not there
+    with pytest.raises(AlfredUnavailableError, match=alfred_data.ENV_VAR):
+        provider.episode('alfred_train', 0)
+
+
+def test_unknown_split_is_a_clear_error(tmp_path):
+    from amslam_sim.alfred_replica import AlfredReplicaProvider, AlfredUnavailableError
+
+    root, _ = _mini_data_dir(tmp_path)
+    with pytest.raises(AlfredUnavailableError, match=r'alfred_nope.*alfred_mini'):
+        AlfredReplicaProvider(str(root)).size('alfred_nope')
+    with pytest.raises(benchmark.UnknownBenchmarkSplitError, match='alfred_valid_seen'):
+        benchmark.episode('alfred_nope', 0)
