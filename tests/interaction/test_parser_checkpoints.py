@@ -26,7 +26,8 @@ def _parser():
 
 @lru_cache(maxsize=1)
 def _sample() -> tuple[list, list]:
-    return cli.fixed_sample()
+    """The fixed sample, labelled with the rules the shipped target parser was trained with."""
+    return cli.fixed_sample(labels.rules_of(_sidecar(checkpoint.TARGET_NAME)))
 
 
 def _sidecar(name: str) -> dict:

@@ -10,22 +10,24 @@ from pathlib import Path
 import pytest
 
 from amslam_interaction.parsers import data, labels
+from amslam_interaction.parsers.tokenizer import OBJECT_NAMES, camel_words
 from amslam_sim import alfred_data
 
 needs_data = pytest.mark.skipif(not alfred_data.has_data(), reason='ALFRED data directory missing')
 
 N = labels.NO_CONTAINER
 # alfred_valid_seen task_id -> (task type, [(GotoLocation index, target, container)]), read off
-# the plans by hand.
+# the plans by hand (shipped rules: labels.DEFAULT_RULES).
 HAND_PICKED: dict[str, tuple[str, list[tuple[int, str, str]]]] = {
     'trial_T20190909_044715_250790': ('look_at_obj_in_light', [
         (0, 'AlarmClock', 'Dresser'), (2, 'DeskLamp', N)]),
     'trial_T20190908_050633_745514': ('pick_and_place_simple', [
         (0, 'Book', 'Bed'), (2, 'SideTable', N)]),
     'trial_T20190908_233553_192059': ('pick_and_place_with_movable_recep', [
-        (0, 'ButterKnife', 'DiningTable'), (2, 'Cup', 'CounterTop'), (5, 'DiningTable', N)]),
+        (0, 'ButterKnife', 'DiningTable'), (2, 'Cup', N), (5, 'DiningTable', N)]),
     'trial_T20190909_002950_338362': ('pick_and_place_with_movable_recep', [
-        (0, 'Pan', 'StoveBurner'), (2, 'CounterTop', N), (6, 'Knife', N),
+        (0, 'Pan', 'StoveBurner'), (2, 'CounterTop', N),
+        (6, 'Knife', 'SinkBasin'),  # the plan names no receptacle: spatial rule ("on the sink")
         (8, 'Apple', 'Pan')]),  # sliced where it was put: in the pan
     'trial_T20190907_151802_277016': ('pick_clean_then_place_in_recep', [
         (0, 'Knife', 'DiningTable'), (2, 'Apple', 'DiningTable'), (4, 'DiningTable', N),
@@ -90,6 +92,12 @@ def test_movable_receptacles_match_constants() -> None:
 
 
 @needs_data
+def test_tokenizer_compounds_are_alfreds_multi_word_names() -> None:
+    multi = {o for o in alfred_data.constants()['OBJECTS'] if len(camel_words(o)) > 1}
+    assert multi == set(OBJECT_NAMES)
+
+
+@needs_data
 def test_label_names_are_in_alfred_vocabulary() -> None:
     objects = set(alfred_data.constants()['OBJECTS'])
     for r in labels.target_examples(data.load(split='alfred_valid_seen')):
@@ -123,12 +131,38 @@ def test_pickup_without_receptacle_has_no_container() -> None:
     assert labels.navigation_target(plan, 0) == ('BaseballBat', N)
 
 
-def test_put_into_movable_receptacle_uses_where_it_is_picked_later() -> None:
+def test_put_has_no_container() -> None:
     plan = [_goto('bowl'), _act('PutObject', 'Apple|1|1|1', 'Bowl', 'Bowl|2|1|2'),
             _act('PickupObject', 'Bowl|2|1|2', 'Shelf')]
-    assert labels.navigation_target(plan, 0) == ('Bowl', 'Shelf')
+    assert labels.navigation_target(plan, 0) == ('Bowl', N)
     fixed = [_goto('shelf'), _act('PutObject', 'Apple|1|1|1', 'Shelf', 'Shelf|2|1|2')]
     assert labels.navigation_target(fixed, 0) == ('Shelf', N)
+
+
+def test_first_rules_put_into_movable_receptacle_uses_where_it_is_picked_later() -> None:
+    plan = [_goto('bowl'), _act('PutObject', 'Apple|1|1|1', 'Bowl', 'Bowl|2|1|2'),
+            _act('PickupObject', 'Bowl|2|1|2', 'Shelf')]
+    assert labels.navigation_target(plan, 0, labels.FIRST_RULES) == ('Bowl', 'Shelf')
+    fixed = [_goto('shelf'), _act('PutObject', 'Apple|1|1|1', 'Shelf', 'Shelf|2|1|2')]
+    assert labels.navigation_target(fixed, 0, labels.FIRST_RULES) == ('Shelf', N)
+
+
+def test_spatial_rule_only_for_objects_the_plan_has_not_moved() -> None:
+    def where(object_id: str) -> str:
+        return 'SideTable'
+
+    picked = [_goto('apple'), _act('PickupObject', 'Apple|1|1|1')]
+    assert labels.navigation_target(picked, 0, where=where) == ('Apple', 'SideTable')
+    sliced = [_goto('apple'), _act('SliceObject', 'Apple|1|1|1')]
+    assert labels.navigation_target(sliced, 0, where=where) == ('Apple', 'SideTable')
+    # Put in the microwave before: the plan says where it is.
+    moved = [_act('PutObject', 'Apple|1|1|1', 'Microwave', 'Microwave|0|1|0'), _goto('apple'),
+             _act('PickupObject', 'Apple|1|1|1')]
+    assert labels.navigation_target(moved, 1, where=where) == ('Apple', 'Microwave')
+    # Picked up earlier and not put down anywhere the plan names: no guess from its start.
+    held = [_act('PickupObject', 'Apple|1|1|1', 'CounterTop'), _goto('apple'),
+            _act('SliceObject', 'Apple|1|1|1')]
+    assert labels.navigation_target(held, 1, where=where) == ('Apple', N)
 
 
 def test_slice_where_the_object_was_put_before() -> None:

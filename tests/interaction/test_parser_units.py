@@ -20,6 +20,7 @@ from amslam_interaction.parsers.tokenizer import (
     UNK,
     UNK_ID,
     Vocabulary,
+    singular,
     tokenize,
 )
 from amslam_interaction.parsers.training import Task, TrainSettings, fit, lr_factor
@@ -32,6 +33,33 @@ def test_tokenize_normalises_case_and_punctuation() -> None:
     assert tokenize("Turn LEFT, walk 2 steps to the fridge's door!") == [
         'turn', 'left', 'walk', '2', 'steps', 'to', 'the', 'fridge', 's', 'door']
     assert tokenize('  ...  ') == []
+
+
+def test_folded_scheme_singular_and_compounds() -> None:
+    text = 'Put the Knives on the countertops by the NightStand, the glasses and two boxes.'
+    assert tokenize(text, 'folded') == [
+        'put', 'the', 'knife', 'on', 'the', 'counter', 'top', 'by', 'the', 'night', 'stand',
+        'the', 'glass', 'and', 'two', 'box']
+    assert tokenize('Turn towards the TVStand and the tv stand', 'folded') == [
+        'turn', 'toward', 'the', 'tv', 'stand', 'and', 'the', 'tv', 'stand']
+    for word, single in (('apples', 'apple'), ('batteries', 'battery'), ('dishes', 'dish'),
+                         ('glass', 'glass'), ('bus', 'bus'), ('this', 'this'), ('was', 'was'),
+                         ('keys', 'key'), ('tomatoes', 'tomato'), ('its', 'its')):
+        assert singular(word) == single, word
+    assert tokenize(text) == tokenize(text, 'words')
+    with pytest.raises(ValueError):
+        tokenize(text, 'stemmed')
+
+
+def test_vocabulary_keeps_its_scheme() -> None:
+    vocab = Vocabulary.build(['the countertops', 'a counter top'], min_count=2, scheme='folded')
+    assert vocab.scheme == 'folded'
+    assert vocab.tokens[4:] == ['counter', 'top']
+    assert vocab.encode('Countertop') == vocab.encode('counter tops')
+    assert Vocabulary(list(vocab.tokens), 'folded').encode('countertop') == vocab.encode(
+        'countertop')
+    with pytest.raises(ValueError):
+        Vocabulary(list(vocab.tokens), 'stemmed')
 
 
 def test_vocabulary_round_trip_and_unknown_words() -> None:

@@ -46,6 +46,7 @@ def save(directory: Path, name: str, model: ParserNet, vocab: Vocabulary,
         'config': model.config.to_dict(),
         'step_names': step_names,
         **sidecar,
+        'tokenizer_scheme': vocab.scheme,
         'vocab': vocab.tokens,
     }
     side = directory / f'{name}.json'
@@ -64,7 +65,7 @@ def load(directory: str | Path | None, name: str
                 f'missing {path}; train with python -m amslam_interaction.parsers train '
                 f'--out {directory}')
     meta = json.loads(side.read_text())
-    vocab = Vocabulary(meta['vocab'])
+    vocab = Vocabulary(meta['vocab'], meta.get('tokenizer_scheme', 'words'))
     config = ParserConfig(**meta['config'])
     if config.vocab_size != len(vocab):
         raise CheckpointError(f'{side}: vocab_size {config.vocab_size} != {len(vocab)} tokens')

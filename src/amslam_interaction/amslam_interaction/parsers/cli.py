@@ -27,7 +27,7 @@ from amslam_sim import alfred_data
 from . import checkpoint, data, evaluation
 from .baseline import KeywordParser
 from .inference import LoadedParser, load_parsers
-from .labels import subgoal_examples, target_examples
+from .labels import DEFAULT_RULES, LABEL_RULES, TargetRules, subgoal_examples, target_examples
 from .tokenizer import Vocabulary
 from .training import Task, TrainSettings, fit, subgoal_task, target_task
 
@@ -51,10 +51,10 @@ def _git_commit() -> str | None:
     return out.stdout.strip() or None
 
 
-def fixed_sample() -> tuple[list[Any], list[Any]]:
+def fixed_sample(rules: TargetRules = DEFAULT_RULES) -> tuple[list[Any], list[Any]]:
     """Subgoal and target examples of the fixed development sample the shipped metrics cite."""
     trajs = data.first_trajectories(FIXED_SAMPLE_SPLIT, FIXED_SAMPLE_TRAJECTORIES)
-    return subgoal_examples(trajs), target_examples(trajs)
+    return subgoal_examples(trajs), target_examples(trajs, rules)
 
 
 def keyword_baseline() -> evaluation.BaselinePredictor:
@@ -67,7 +67,7 @@ def _rounded(metrics: dict[str, Any]) -> dict[str, Any]:
 
 
 def _train_one(task: Task, train_rows: list[Any], dev_rows: list[Any], sample_rows: list[Any],
-               vocab: Vocabulary, settings: TrainSettings, out: Path,
+               vocab_texts: list[str], settings: TrainSettings, out: Path,
                provenance: dict[str, Any]) -> dict[str, Any]:
     if task.uses_next:
         def metrics_of(p: LoadedParser, rows: list[Any]) -> dict[str, float]:
@@ -85,6 +85,7 @@ def _train_one(task: Task, train_rows: list[Any], dev_rows: list[Any], sample_ro
             return (m['subgoal_nav_accuracy'] + m['subgoal_type_accuracy']) / 2, m
 
     settings = replace(settings, **SETTINGS_OVERRIDES.get(task.name, {}))
+    vocab = Vocabulary.build(vocab_texts, VOCAB_MIN_COUNT, settings.tokenizer)
     model, info = fit(task, train_rows, vocab, select, settings, label=task.name)
     checkpoint.round_trip_float16(model)  # measure exactly what ships
     shipped = LoadedParser(model, vocab, task.step_names, {}, task.uses_next)
@@ -102,6 +103,7 @@ def _train_one(task: Task, train_rows: list[Any], dev_rows: list[Any], sample_ro
     }
     checkpoint.save(out, task.name, model, vocab, task.step_names, sidecar)
     return {'name': task.name, 'train_seconds': info['train_seconds'],
+            'train_cpu_seconds': info['train_cpu_seconds'],
             'best_epoch': info['best_epoch'], 'parameters': info['parameters'],
             **sidecar['metrics']}
 
@@ -116,7 +118,7 @@ def train(args: argparse.Namespace) -> dict[str, Any]:
     print(f'loaded {len(train_trajs)} train and {len(dev_trajs)} dev trajectories '
           f'in {time.monotonic() - t0:.1f}s', file=sys.stderr)
     sub_train = subgoal_examples(train_trajs)
-    vocab = Vocabulary.build((r.text for r in sub_train), VOCAB_MIN_COUNT)
+    vocab_texts = [r.text for r in sub_train]  # every aligned training instruction
     sample_sub, sample_tgt = fixed_sample()
     settings = TrainSettings(epochs=args.epochs, seed=args.seed)
     provenance = {
@@ -133,24 +135,26 @@ def train(args: argparse.Namespace) -> dict[str, Any]:
     results = {}
     if args.which in ('both', 'subgoal'):
         results['subgoal_parser'] = _train_one(
-            subgoal_task(), sub_train, subgoal_examples(dev_trajs), sample_sub, vocab, settings,
-            out, provenance)
+            subgoal_task(), sub_train, subgoal_examples(dev_trajs), sample_sub, vocab_texts,
+            settings, out, provenance)
     if args.which in ('both', 'target'):
         task = target_task(alfred_data.constants()['OBJECTS'])
         results['target_parser'] = _train_one(
-            task, target_examples(train_trajs), target_examples(dev_trajs), sample_tgt, vocab,
-            settings, out, provenance)
+            task, target_examples(train_trajs), target_examples(dev_trajs), sample_tgt,
+            vocab_texts, settings, out,
+            {**provenance, 'label_rules': DEFAULT_RULES.to_dict()})
     return {'out': str(out), **results}
 
 
 def evaluate(args: argparse.Namespace) -> dict[str, Any]:
     t0 = time.monotonic()
     trajs = data.load(split=args.split, data=args.data)
-    subs, tgts = subgoal_examples(trajs), target_examples(trajs)
+    rules = LABEL_RULES[args.labels]
+    subs, tgts = subgoal_examples(trajs), target_examples(trajs, rules)
     parser = load_parsers(args.checkpoint_dir)
     learned = evaluation.LearnedPredictor.of(parser)
     source = {'split': args.split} if args.split else {'data': str(args.data)}
-    result: dict[str, Any] = {**source, 'trajectories': len(trajs),
+    result: dict[str, Any] = {**source, 'trajectories': len(trajs), 'labels': args.labels,
                               **_rounded(evaluation.evaluate(learned, subs, tgts))}
     if args.by_next_type:
         result['by_next_subgoal_type'] = {
@@ -183,6 +187,8 @@ def build_parser() -> argparse.ArgumentParser:
     which.add_argument('--data', type=Path, help='any .jsonl.gz file in the data format')
     ev.add_argument('--checkpoint-dir', help='default: the shipped checkpoints')
     ev.add_argument('--no-baseline', action='store_true')
+    ev.add_argument('--labels', choices=sorted(LABEL_RULES), default='shipped',
+                    help='target label rules: shipped (default) or first (the first checkpoints)')
     ev.add_argument('--by-next-type', action='store_true',
                     help='also split the target metrics by the next subgoal type')
     return parser

@@ -36,8 +36,8 @@ lie where the object was cut), else ``None``.
 
 from __future__ import annotations
 
-from collections.abc import Iterable, Iterator
-from dataclasses import dataclass
+from collections.abc import Callable, Iterable, Iterator
+from dataclasses import asdict, dataclass
 from typing import Any
 
 SUBGOAL_TYPES: tuple[str, ...] = (
@@ -51,6 +51,37 @@ MOVABLE_RECEPTACLES: frozenset[str] = frozenset(
 
 Trajectory = dict[str, Any]
 Subgoal = dict[str, Any]
+Locator = Callable[[str], str | None]  # objectId -> type of what it stands on at the start
+
+
+@dataclass(frozen=True)
+class TargetRules:
+    """Which of the container rules apply (the defaults are the shipped labels).
+
+    ``spatial_containers``: a pickup (or a slice) whose plan names no receptacle gets the one the
+    object stands on by the spatial rule of :mod:`.spatial` instead of ``None``.
+    ``movable_receptacle_containers``: a PutObject into a movable receptacle (Bowl, Plate, ...)
+    gets where that receptacle stands as its container (the first shipped labels), instead of the
+    brief's "PutObject: no container".
+    """
+
+    spatial_containers: bool = True
+    movable_receptacle_containers: bool = False
+
+    def to_dict(self) -> dict[str, bool]:
+        return asdict(self)
+
+
+DEFAULT_RULES = TargetRules()
+FIRST_RULES = TargetRules(spatial_containers=False, movable_receptacle_containers=True)
+LABEL_RULES: dict[str, TargetRules] = {'shipped': DEFAULT_RULES, 'first': FIRST_RULES}
+
+
+def rules_of(sidecar: dict[str, Any]) -> TargetRules:
+    """The label rules a target-parser checkpoint was trained with (sidecar ``label_rules``;
+    checkpoints without that key were trained with :data:`FIRST_RULES`)."""
+    recorded = sidecar.get('label_rules')
+    return TargetRules(**recorded) if recorded is not None else FIRST_RULES
 
 
 @dataclass(frozen=True)
@@ -102,8 +133,12 @@ def _same_instance(object_id: str, instance: str) -> bool:
     return object_id == instance or object_id.startswith(instance + '|')
 
 
-def receptacle_at(plan: list[Subgoal], instance: str, n: int) -> str:
-    """Type of the receptacle that object ``instance`` stands in at subgoal ``n`` (or 'None')."""
+def receptacle_at(plan: list[Subgoal], instance: str, n: int, where: Locator | None = None) -> str:
+    """Type of the receptacle that object ``instance`` stands in at subgoal ``n`` (or 'None').
+
+    ``where`` (objectId -> receptacle type or None) answers for an object the plan has not moved
+    when the plan itself names no receptacle for it.
+    """
     for subgoal in reversed(plan[:n]):
         pa = subgoal['planner_action']
         if not _same_instance(pa.get('objectId', ''), instance):
@@ -112,30 +147,45 @@ def receptacle_at(plan: list[Subgoal], instance: str, n: int) -> str:
             return _type_of(pa.get('coordinateReceptacleObjectId')) or NO_CONTAINER
         if _action(subgoal) == 'PickupObject':
             break  # it was held since then; look at where it is picked up next
+    moved = any(_same_instance(s['planner_action'].get('objectId', ''), instance)
+                and _action(s) in ('PickupObject', 'PutObject') for s in plan[:n])
     for subgoal in plan[n:]:
         pa = subgoal['planner_action']
         if _action(subgoal) == 'PickupObject' and _same_instance(pa.get('objectId', ''), instance):
-            return _type_of(pa.get('coordinateReceptacleObjectId')) or NO_CONTAINER
+            rec = _type_of(pa.get('coordinateReceptacleObjectId'))
+            if rec is None and where is not None and not moved:
+                rec = where(instance)
+            return rec or NO_CONTAINER
+    if where is not None and not moved:
+        return where(instance) or NO_CONTAINER
     return NO_CONTAINER
 
 
-def navigation_target(plan: list[Subgoal], i: int) -> tuple[str, str]:
-    """(target, container) for the GotoLocation ``plan[i]``, from the subgoal after it."""
+def navigation_target(plan: list[Subgoal], i: int, rules: TargetRules = DEFAULT_RULES,
+                      where: Locator | None = None) -> tuple[str, str]:
+    """(target, container) for the GotoLocation ``plan[i]``, from the subgoal after it.
+
+    ``where`` is used by ``rules.spatial_containers`` (see :func:`.spatial.locator`); without it
+    that rule does nothing.
+    """
     if _action(plan[i]) != NAVIGATION:
         raise ValueError(f'subgoal {i} is {_action(plan[i])}, not {NAVIGATION}')
     if i + 1 >= len(plan):
         raise ValueError(f'subgoal {i} is the last one: no next subgoal to name a target')
+    where = where if rules.spatial_containers else None
     nxt = plan[i + 1]
     action = _action(nxt)
     pa = nxt['planner_action']
     obj = _type_of(pa.get('coordinateObjectId'))
     rec = _type_of(pa.get('coordinateReceptacleObjectId'))
     if action == 'PickupObject':
+        if rec is None and where is not None:
+            return _need(obj, nxt), receptacle_at(plan, pa['objectId'], i + 1, where)
         return _need(obj, nxt), rec or NO_CONTAINER
     if action == 'PutObject':
         target = _need(rec, nxt)
-        if target in MOVABLE_RECEPTACLES:
-            return target, receptacle_at(plan, pa['receptacleObjectId'], i + 1)
+        if rules.movable_receptacle_containers and target in MOVABLE_RECEPTACLES:
+            return target, receptacle_at(plan, pa['receptacleObjectId'], i + 1, where)
         return target, NO_CONTAINER
     if action in ('HeatObject', 'CoolObject', 'CleanObject'):
         return _need(rec, nxt), NO_CONTAINER
@@ -143,7 +193,7 @@ def navigation_target(plan: list[Subgoal], i: int) -> tuple[str, str]:
         target = _need(obj, nxt)
         return target, rec if rec and rec != target else NO_CONTAINER
     if action == 'SliceObject':
-        return _need(obj, nxt), receptacle_at(plan, pa['objectId'], i + 1)
+        return _need(obj, nxt), receptacle_at(plan, pa['objectId'], i + 1, where)
     raise ValueError(f'no target rule for a GotoLocation followed by {action}')
 
 
@@ -173,12 +223,20 @@ def subgoal_examples(trajs: Iterable[Trajectory]) -> list[SubgoalExample]:
     return out
 
 
-def target_examples(trajs: Iterable[Trajectory]) -> list[TargetExample]:
-    """Every aligned GotoLocation instruction with the next one and its target and container."""
+def target_examples(trajs: Iterable[Trajectory], rules: TargetRules = DEFAULT_RULES,
+                    directory: str | None = None) -> list[TargetExample]:
+    """Every aligned GotoLocation instruction with the next one and its target and container.
+
+    ``directory``: the ALFRED data directory whose layouts the spatial rule reads (default: the
+    one :mod:`amslam_sim.alfred_data` finds).
+    """
+    from .spatial import locator  # reads the floor plans' receptacles from the data directory
+
     out: list[TargetExample] = []
     for traj in trajs:
         plan = subgoals(traj)
-        labels = {i: navigation_target(plan, i) for i, s in enumerate(plan[:-1])
+        where = locator(traj, directory) if rules.spatial_containers else None
+        labels = {i: navigation_target(plan, i, rules, where) for i, s in enumerate(plan[:-1])
                   if _action(s) == NAVIGATION}
         for k, descs in aligned_annotations(traj):
             for i, (target, container) in labels.items():

@@ -10,6 +10,7 @@ target-and-container accuracy for the target parser. Trained on ``alfred_train``
 from __future__ import annotations
 
 import math
+import os
 import random
 import time
 from collections.abc import Callable, Sequence
@@ -34,6 +35,8 @@ class TrainSettings:
     batch_size: int = 128
     lr: float = 1e-3
     word_dropout: float = 0.1  # input words replaced by <unk> while training (typos, rare words)
+    label_smoothing: float = 0.0
+    tokenizer: str = 'words'  # the vocabulary's scheme (tokenizer.SCHEMES)
     seed: int = 0
     threads: int = 2
     model: dict[str, Any] = field(default_factory=dict)  # ParserConfig overrides
@@ -95,6 +98,14 @@ def _drop_words(ids: Tensor, p: float, generator: torch.Generator) -> Tensor:
     return ids.masked_fill(drop, 1)  # UNK_ID
 
 
+def _load_average() -> list[float] | None:
+    """The host's 1, 5 and 15 minute load averages when training ends (None where unknown)."""
+    try:
+        return [round(v, 2) for v in os.getloadavg()]
+    except OSError:
+        return None
+
+
 def fit(task: Task, train_rows: Sequence[Any], vocab: Vocabulary,
         select: Callable[[LoadedParser], tuple[float, dict[str, float]]],
         settings: TrainSettings, label: str = '') -> tuple[ParserNet, dict[str, Any]]:
@@ -114,9 +125,9 @@ def fit(task: Task, train_rows: Sequence[Any], vocab: Vocabulary,
     steps_per_epoch = math.ceil(len(train_rows) / settings.batch_size)
     total = steps_per_epoch * settings.epochs
     scheduler = torch.optim.lr_scheduler.LambdaLR(optimiser, lambda s: lr_factor(s, total))
-    loss_fn = nn.CrossEntropyLoss()
+    loss_fn = nn.CrossEntropyLoss(label_smoothing=settings.label_smoothing)
     best_score, best_state, history = -1.0, None, []
-    start = time.monotonic()
+    start, cpu_start = time.monotonic(), time.process_time()
     for epoch in range(settings.epochs):
         model.train()
         bar = Progress(steps_per_epoch, f'{label} epoch {epoch + 1}/{settings.epochs}')
@@ -142,7 +153,8 @@ def fit(task: Task, train_rows: Sequence[Any], vocab: Vocabulary,
         model.eval()
         score, metrics = select(LoadedParser(model, vocab, task.step_names, {}, task.uses_next))
         record = {'epoch': epoch + 1, 'train_loss': round(running, 4), 'dev_score': score,
-                  'dev': metrics, 'elapsed_s': round(time.monotonic() - start, 1)}
+                  'dev': metrics, 'elapsed_s': round(time.monotonic() - start, 1),
+                  'cpu_s': round(time.process_time() - cpu_start, 1)}
         history.append(record)
         improved = score > best_score
         if improved:
@@ -154,7 +166,9 @@ def fit(task: Task, train_rows: Sequence[Any], vocab: Vocabulary,
     model.load_state_dict(best_state)
     model.eval()
     best_epoch = max(history, key=lambda r: r['dev_score'])['epoch']
-    info = {'train_seconds': round(time.monotonic() - start, 1), 'best_epoch': best_epoch,
+    info = {'train_seconds': round(time.monotonic() - start, 1),
+            'train_cpu_seconds': round(time.process_time() - cpu_start, 1),
+            'host_load_average': _load_average(), 'best_epoch': best_epoch,
             'history': history, 'parameters': count_parameters(model),
             'n_train_examples': len(train_rows), 'settings': settings.to_dict()}
     return model, info
