@@ -87,6 +87,33 @@ def is_piece(object_id: str) -> bool:
     return object_type(object_id).endswith(('Sliced', 'Cracked'))
 
 
+def pickup_parents(traj: dict[str, Any], candidates: dict[str, Vec3]) -> dict[str, str]:
+    """objectId -> the receptacle an expert picks it up from, for objects still where the
+    trajectory starts them: the subgoal's ``coordinateReceptacleObjectId`` (type and AI2-THOR
+    position, times four) matched against ``candidates`` (objectId -> AI2-THOR position)."""
+    out: dict[str, str] = {}
+    moved: set[str] = set()
+    for sub in traj['plan']['high_pddl']:
+        pa = sub['planner_action']
+        oid = pa.get('objectId', '')
+        if pa['action'] == 'PutObject':
+            moved.add(oid)
+        if pa['action'] != 'PickupObject' or oid in moved:
+            continue
+        moved.add(oid)
+        coord = pa.get('coordinateReceptacleObjectId')
+        if not coord:
+            continue
+        rtype, c = coord[0], coord[1]
+        rx, ry, rz = c[0] / 4, c[4] / 4, c[2] / 4
+        match = [r for r, (x, y, z) in candidates.items()
+                 if (object_type(r).startswith(rtype) or rtype.startswith(object_type(r)))
+                 and max(abs(x - rx), abs(y - ry), abs(z - rz)) < 0.011]
+        if len(match) == 1:
+            out[oid] = match[0]
+    return out
+
+
 def movable_ids(traj: dict[str, Any]) -> dict[str, int]:
     """objectId -> index in ``object_poses`` of every movable object of a trajectory.
 
@@ -176,29 +203,13 @@ class EvidenceCollector:
     def _labelled(traj: dict[str, Any], fixed: dict[str, FixedEvidence],
                   movable: dict[str, int], floor: float) -> None:
         """Start positions of picked-up objects, labelled with the fixed receptacle they were in."""
-        moved: set[str] = set()
         poses = traj['scene']['object_poses']
-        for sub in traj['plan']['high_pddl']:
-            pa = sub['planner_action']
-            oid = pa.get('objectId', '')
-            if pa['action'] == 'PutObject':
-                moved.add(oid)
-            if pa['action'] != 'PickupObject' or oid in moved or oid not in movable:
-                continue
-            moved.add(oid)
-            coord = pa.get('coordinateReceptacleObjectId')
-            if not coord:
-                continue
-            rtype, c = coord[0], coord[1]
-            rx, ry, rz = c[0] / 4, c[4] / 4, c[2] / 4
-            match = [f for f in fixed.values()
-                     if f.object_type.startswith(rtype) or rtype.startswith(f.object_type)
-                     if max(abs(f.thor[0] - rx), abs(f.thor[1] - ry), abs(f.thor[2] - rz)) < 0.011]
-            if len(match) != 1:
-                continue
-            p = poses[movable[oid]]['position']
-            world = to_world((float(p['x']), float(p['y']), float(p['z'])), floor)
-            match[0].contents.append((object_type(oid), world))
+        ids = {oid: thor_position(oid) for oid in fixed}
+        for oid, parent in pickup_parents(traj, ids).items():
+            if oid in movable:
+                p = poses[movable[oid]]['position']
+                world = to_world((float(p['x']), float(p['y']), float(p['z'])), floor)
+                fixed[parent].contents.append((object_type(oid), world))
 
     def finish(self) -> dict[str, FloorPlanEvidence]:
         out = {}

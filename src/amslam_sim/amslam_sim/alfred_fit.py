@@ -541,7 +541,7 @@ def _proud(spec: FixedSpec, host: FixedSpec, free: frozenset[Cell]) -> Rect:
         out = (lo, min(front, back), hi, max(front, back))
     else:
         out = (min(front, back), lo, max(front, back), hi)
-    clipped = clip_to_blocked(out, free, (ax, ay), CLEARANCE_M)
+    clipped = clip_to_blocked(out, free, (ax, ay), CLEARANCE_M - 2 * PROUD_M)
     return clipped if clipped is not None else spec.rect
 
 
@@ -554,12 +554,21 @@ def _z_overlap(a: FixedSpec, b: FixedSpec) -> bool:
 
 def _separate_openables(specs: dict[str, FixedSpec]) -> None:
     """Cabinets, drawers and appliances that open do not overlap each other (what is inside one
-    would be hidden in the other): a pair is cut between their positions."""
+    would be hidden in the other): one above the other ends below it; side by side, the pair
+    is cut between their positions (across their fronts when they face the same way)."""
     doors = [s for s in specs.values() if s.object_type in OPENABLE_FIXED]
     for k, a in enumerate(doors):
         for b in doors[k + 1:]:
-            if _z_overlap(a, b) and intersect(a.rect, b.rect) is not None:
-                a.rects[0], b.rects[0] = _split(a, b)
+            if not _z_overlap(a, b) or intersect(a.rect, b.rect) is None:
+                continue
+            low, high = sorted((a, b), key=lambda s: (s.z0 + s.top, s.object_id))
+            if (high.z0 + high.top) - (low.z0 + low.top) > 0.3 and high.z0 - low.z0 > 0.1:
+                low.height = high.z0 - 0.005 - low.z0
+                low.level = min(low.level, low.top - 0.03)
+                continue
+            same = a.facing_deg % 180 == b.facing_deg % 180
+            a.rects[0], b.rects[0] = _split(a, b, (1 if a.facing_deg % 180 == 0 else 0)
+                                            if same else None)
 
 
 def _below_basins(specs: dict[str, FixedSpec]) -> None:
@@ -592,10 +601,14 @@ def _separate(specs: dict[str, FixedSpec]) -> None:
                 a.rects[0], b.rects[0] = _split(a, b)
 
 
-def _split(a: FixedSpec, b: FixedSpec) -> tuple[Rect, Rect]:
+def _split(a: FixedSpec, b: FixedSpec, keep_axis: int | None = None) -> tuple[Rect, Rect]:
+    """Both footprints cut back to the middle of their overlap, along the axis that loses the
+    least (never along ``keep_axis``)."""
     ra, rb = a.rect, b.rect
     options = []
     for axis in (0, 1):
+        if axis == keep_axis:
+            continue
         ca, cb = a.anchor[axis], b.anchor[axis]
         lo = max(ra[axis], rb[axis])
         hi = min(ra[axis + 2], rb[axis + 2])
