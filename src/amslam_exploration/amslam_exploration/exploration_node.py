@@ -30,13 +30,11 @@ from collections.abc import Callable
 from typing import Any
 
 import numpy as np
-import rclpy
 from rclpy.callback_groups import MutuallyExclusiveCallbackGroup
-from rclpy.executors import ExternalShutdownException, MultiThreadedExecutor
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 
-from amslam_common.dds import use_loopback
+from amslam_common.spin import spin_node
 from amslam_exploration.augmentation import STOP, ActionAugmenter
 from amslam_exploration.budget import ExplorationBudget
 from amslam_exploration.driver import ExplorationDriver
@@ -237,21 +235,7 @@ class ExplorationNode(Node):
 
 
 def main(args: list[str] | None = None) -> None:
-    use_loopback()
-    rclpy.init(args=args)
-    node = None
-    executor = MultiThreadedExecutor(num_threads=2)
-    try:
-        node = ExplorationNode()
-        executor.add_node(node)
-        executor.spin()
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
-    finally:
-        executor.shutdown()
-        if node is not None:
-            node.destroy_node()
-        rclpy.try_shutdown()
+    spin_node(ExplorationNode, args, threads=2)
 
 
 if __name__ == '__main__':

@@ -31,14 +31,14 @@ from typing import Any
 import numpy as np
 import rclpy
 from rclpy.callback_groups import MutuallyExclusiveCallbackGroup
-from rclpy.executors import ExternalShutdownException, MultiThreadedExecutor, SingleThreadedExecutor
+from rclpy.executors import SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.qos import QoSProfile, ReliabilityPolicy
 from sensor_msgs.msg import Image
 
 from amslam_common.calls import ServiceTimeoutError, call, wait_for_service
 from amslam_common.conversions import ImageFormatError, from_image_msg, to_image_msg
-from amslam_common.dds import use_loopback
+from amslam_common.spin import spin_node
 from amslam_interaction.execution import (
     ERROR,
     ExecutionConfig,
@@ -321,21 +321,7 @@ class ExecutionNode(Node):
 
 
 def main(args: list[str] | None = None) -> None:
-    use_loopback()
-    rclpy.init(args=args)
-    node = None
-    executor = MultiThreadedExecutor(num_threads=2)
-    try:
-        node = ExecutionNode()
-        executor.add_node(node)
-        executor.spin()
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
-    finally:
-        executor.shutdown()
-        if node is not None:
-            node.destroy_node()
-        rclpy.try_shutdown()
+    spin_node(ExecutionNode, args, threads=2)
 
 
 if __name__ == '__main__':

@@ -26,16 +26,14 @@ from __future__ import annotations
 
 from typing import Any
 
-import rclpy
 from nav_msgs.msg import OccupancyGrid
-from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from sensor_msgs.msg import Image
 from std_srvs.srv import Trigger
 
 from amslam_common.conversions import ImageFormatError, from_image_msg
-from amslam_common.dds import use_loopback
+from amslam_common.spin import spin_node
 from amslam_mapping.detector import OracleDetector
 from amslam_mapping.episode_start import EpisodeStart
 from amslam_mapping.local_predictor import OracleLocalPredictor
@@ -319,18 +317,7 @@ class MappingNode(Node):
 
 
 def main(args: list[str] | None = None) -> None:
-    use_loopback()
-    rclpy.init(args=args)
-    node = None
-    try:
-        node = MappingNode()
-        rclpy.spin(node)
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
-    finally:
-        if node is not None:
-            node.destroy_node()
-        rclpy.try_shutdown()
+    spin_node(MappingNode, args)
 
 
 if __name__ == '__main__':

@@ -28,13 +28,11 @@ import threading
 import time
 from typing import Any
 
-import rclpy
 from rclpy.callback_groups import MutuallyExclusiveCallbackGroup
-from rclpy.executors import ExternalShutdownException, MultiThreadedExecutor
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 
-from amslam_common.dds import use_loopback
+from amslam_common.spin import spin_node
 from amslam_mapping.episode_start import EpisodeStart
 from amslam_mapping.map_frame import GRID_SIZE, MapPose, WorldPose, normalize_rotation
 from amslam_mapping.map_messages import MapMessageError, semantic_map_from_msg, store_from_msg
@@ -231,21 +229,7 @@ def waypoint_msg(wp: Waypoint) -> WaypointMsg:
 
 
 def main(args: list[str] | None = None) -> None:
-    use_loopback()
-    rclpy.init(args=args)
-    node = None
-    executor = MultiThreadedExecutor(num_threads=2)
-    try:
-        node = PlannerNode()
-        executor.add_node(node)
-        executor.spin()
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
-    finally:
-        executor.shutdown()
-        if node is not None:
-            node.destroy_node()
-        rclpy.try_shutdown()
+    spin_node(PlannerNode, args, threads=2)
 
 
 if __name__ == '__main__':

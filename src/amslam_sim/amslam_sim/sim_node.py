@@ -11,17 +11,15 @@ from __future__ import annotations
 import math
 from typing import Any
 
-import rclpy
 from geometry_msgs.msg import Quaternion
 from nav_msgs.msg import Odometry
-from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from rclpy.time import Time
 from sensor_msgs.msg import CameraInfo, Image
 
 from amslam_common.conversions import ImageFormatError, mask_from_msg, to_image_msg
-from amslam_common.dds import use_loopback
+from amslam_common.spin import spin_node
 from amslam_msgs.msg import AgentState, ExplorationCommand, InstanceTable, Subgoal, Task
 from amslam_msgs.srv import Evaluate, ExpertNavigation, GetObjectMask, GetSubgoals, Reset, Step
 from amslam_sim.agent import AgentState as SimAgentState
@@ -261,16 +259,7 @@ class SimNode(Node):
 
 
 def main(args: list[str] | None = None) -> None:
-    use_loopback()
-    rclpy.init(args=args)
-    node = SimNode()
-    try:
-        rclpy.spin(node)
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
-    finally:
-        node.destroy_node()
-        rclpy.try_shutdown()
+    spin_node(SimNode, args)
 
 
 if __name__ == '__main__':
