@@ -7,7 +7,8 @@ Collected over every trajectory of the floor plan (all split files) plus its lay
 - ``fixed``: the objects that never move: every receptacle of ``FloorPlanN-openable.json`` and
   every other objectId an expert interacts with that is not one of the trajectory's movable
   objects (faucets, lamps, stove burners, coffee machines...). For each: its anchor (the
-  position in its objectId), the poses from which experts interact with it.
+  position in its objectId), the poses from which experts interact with it, and the box
+  (pixels of the 300 x 300 frame) that its mask covered in the expert's frame (``views``).
 - ``sightlines``: (expert pose, world position) of each movable object an expert interacts with
   while it still lies where the trajectory starts it: AI2-THOR showed it from that pose.
 - ``contents``: (object type, world position) of objects that an expert picks up from a fixed
@@ -57,6 +58,7 @@ class FixedEvidence:
     in_openable: bool = False
     openable_pose: GridPose | None = None
     poses: list[tuple[GridPose, str]] = field(default_factory=list)  # (pose, action)
+    views: list[tuple[GridPose, tuple[int, int, int, int]]] = field(default_factory=list)
     contents: list[tuple[str, Vec3]] = field(default_factory=list)
 
 
@@ -192,6 +194,10 @@ class EvidenceCollector:
             if oid not in fixed:
                 fixed[oid] = FixedEvidence(oid, object_type(oid), thor_position(oid))
             fixed[oid].poses.append((pose, low['api_action']['action']))
+            args = low.get('discrete_action', {}).get('args')
+            bbox = args.get('bbox') if isinstance(args, dict) else None
+            if bbox and len(bbox) == 4:
+                fixed[oid].views.append((pose, tuple(int(v) for v in bbox)))  # type: ignore
         self._labelled(traj, fixed, movable, floor)
         for pose in traj['scene']['object_poses']:
             p = pose['position']

@@ -36,6 +36,7 @@ from amslam_sim.alfred_rects import (
     cover,
     distance,
     front_edge,
+    grow,
     intersect,
     oriented,
     overlap,
@@ -43,6 +44,7 @@ from amslam_sim.alfred_rects import (
     tile_cells,
 )
 from amslam_sim.alfred_templates import EMBEDDED, HOSTS, TEMPLATES, template
+from amslam_sim.alfred_views import rim_footprint
 from amslam_sim.geometry import GRID_M, heading
 
 Vec3 = tuple[float, float, float]
@@ -53,6 +55,7 @@ PROUD_M = 0.01
 # positions), cabinet fronts at least 0.21 m (99 %): AI2-THOR's agent keeps about 0.2 m away.
 CLEARANCE_M = 0.2
 BASIN_RIM_M = 0.06
+BASIN_WALL_M = 0.03
 TOP_SLAB_M = 0.04
 COUNTER_RANGE_M = 3.0
 MIN_SIZE_M = 0.06
@@ -80,6 +83,7 @@ class FixedSpec:
     holes: list[Rect] = field(default_factory=list)
     contents: list[tuple[str, Vec3]] = field(default_factory=list)
     poses: list[GridPose] = field(default_factory=list)  # where experts interact with it
+    views: list[tuple[GridPose, tuple[int, int, int, int]]] = field(default_factory=list)
 
     def viewer_right_m(self) -> float:
         """Mean offset of the experts' positions to the right of a viewer facing its front."""
@@ -263,6 +267,7 @@ def _initial(ev: FloorPlanEvidence, f: FixedEvidence, free: frozenset[Cell]) -> 
     spec = FixedSpec(f.object_id, f.object_type, anchor, facing, [rect], 0.0, t.height,
                      t.level if not t.relative else anchor[2] + t.level)
     spec.poses = [p for p, _a in f.poses]
+    spec.views = list(f.views)
     return spec
 
 
@@ -456,7 +461,9 @@ def _embed(specs: dict[str, FixedSpec], free: frozenset[Cell]) -> None:
                 continue
             spec.host = host.object_id
             if spec.object_type == 'SinkBasin':
-                spec.rects = [_to_front(spec, host)]
+                front = _to_front(spec, host)
+                seen = _seen_rim(spec, host.level, free)
+                spec.rects = [front if seen is None else _hull(front, seen, spec, free)]
                 for counter in specs.values():
                     if counter.object_type in HOSTS and any(
                             intersect(r, spec.rect) for r in counter.rects):
@@ -469,6 +476,21 @@ def _embed(specs: dict[str, FixedSpec], free: frozenset[Cell]) -> None:
                 top = spec.top
                 spec.z0 = min(spec.z0, host.level)
                 spec.height = top - spec.z0
+
+
+def _seen_rim(spec: FixedSpec, rim_z: float, free: frozenset[Cell]) -> Rect | None:
+    """A basin's opening where the experts' views put it (:mod:`amslam_sim.alfred_views`),
+    grown by its rim, kept off the free cells."""
+    seen = rim_footprint(spec.views, rim_z)
+    if seen is None:
+        return None
+    centre = ((seen[0] + seen[2]) / 2, (seen[1] + seen[3]) / 2)
+    return clip_to_blocked(grow(seen, BASIN_WALL_M), free, centre, CLEARANCE_M)
+
+
+def _hull(a: Rect, b: Rect, spec: FixedSpec, free: frozenset[Cell]) -> Rect:
+    hull = (min(a[0], b[0]), min(a[1], b[1]), max(a[2], b[2]), max(a[3], b[3]))
+    return clip_to_blocked(hull, free, (spec.anchor[0], spec.anchor[1]), CLEARANCE_M) or a
 
 
 def _to_front(spec: FixedSpec, host: FixedSpec) -> Rect:
