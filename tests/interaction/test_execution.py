@@ -406,3 +406,35 @@ def test_taking_an_object_again_asks_for_the_route_of_its_pickup_subgoal() -> No
     assert [c[0] for c in robot.expert_calls] == [0, 2, 0]
     assert result.subgoals_completed == 4, result.log
     assert 'ORACLE expert re-navigation (subgoal 0)' in result.log[3]
+
+
+class ActionRouteRobot(FakeRobot):
+    """A robot whose expert also routes to a given interaction (the sim_node service)."""
+
+    def __init__(self, action_route: ExpertOutcome, **kwargs: object) -> None:
+        super().__init__(**kwargs)
+        self.action_route = action_route
+        self.action_calls: list[tuple[str, str, str]] = []
+
+    def expert_route_to_action(self, action: str, object_id: str,
+                               object_type: str) -> ExpertOutcome:
+        self.action_calls.append((action, object_id, object_type))
+        return self.action_route
+
+
+def test_expert_route_to_the_failed_action_is_preferred() -> None:
+    """A later action that fails where the agent stands asks the expert for the pose of that
+    very action (instance and type), and goes on from there."""
+    first = ExpertOutcome(True, 'ok', ('RotateRight',), 0.0, 0.0, 90, 30)
+    robot = ActionRouteRobot(ExpertOutcome(True, 'ok', ('MoveAhead',), 0.25, 0.0, 90, 30),
+                             expert=[first])
+    masks = PositionMasks(robot, lambda t, r: t == 'Cabinet' or r.s.x > 0.1)
+    goto = Subgoal(0, 'GotoLocation', 'Bowl', 'Cabinet', object_ids=('Cabinet|4',))
+    pick = Subgoal(1, 'PickupObject', 'Bowl', 'Cabinet', object_ids=('Bowl|2',))
+    result = ExecutionPhase(robot, masks, OracleInteractionPolicy(),
+                            ExecutionConfig(navigation='expert')).run([goto, pick])
+    assert robot.actions == ['RotateRight', 'OpenObject', 'MoveAhead', 'PickupObject',
+                             'CloseObject']
+    assert robot.action_calls == [('PickupObject', 'Bowl|2', 'Bowl')]
+    assert [c[:3] for c in robot.expert_calls] == [(0, 0, False)]
+    assert 'ORACLE expert route to PickupObject Bowl|2' in result.log[1]

@@ -173,3 +173,26 @@ def test_oracle_services_answer_and_refuse(sim: Client) -> None:
     assert not missing.success and 'Spaceship' in missing.message
     bad = sim.call(expert, ExpertNavigation.Request(subgoal_index=99))
     assert not bad.success and 'out of range' in bad.message
+
+
+def test_expert_route_to_an_interaction(sim: Client) -> None:
+    from amslam_msgs.srv import ExpertNavigation, GetSubgoals
+
+    sim.reset('valid_unseen', 0, 0)
+    subgoals = sim.call(sim.node.create_client(GetSubgoals, '/sim/gt/subgoals'),
+                        GetSubgoals.Request()).subgoals
+    expert = sim.node.create_client(ExpertNavigation, '/sim/gt/expert_navigation')
+    container = subgoals[1].container  # valid_unseen 0: the bowl is in a closed cabinet
+    route = sim.call(expert, ExpertNavigation.Request(action='OpenObject',
+                                                      object_type=container))
+    assert route.success and route.actions, route.message
+    for action in route.actions:
+        assert sim.step(action).success
+    from amslam_msgs.srv import GetObjectMask
+
+    found = sim.call(sim.node.create_client(GetObjectMask, '/sim/gt/object_mask'),
+                     GetObjectMask.Request(object_type=container))
+    assert sim.step('OpenObject', found.mask).success
+    unknown = sim.call(expert, ExpertNavigation.Request(action='OpenObject',
+                                                        object_id='Cabinet|nowhere'))
+    assert not unknown.success and 'unknown objectId' in unknown.message

@@ -144,6 +144,12 @@ class Robot(ABC):
                           random_horizon: bool, seed: int) -> ExpertOutcome:
         """ORACLE: the expert's actions to a navigation subgoal's interaction pose."""
 
+    def expert_route_to_action(self, action: str, object_id: str,
+                               object_type: str) -> ExpertOutcome:
+        """ORACLE: the expert's actions to where ``action`` succeeds now on ``object_id`` (or
+        on any ``object_type`` when the id is empty); robots without it answer that they cannot."""
+        return ExpertOutcome(False, 'this robot has no expert route to an action')
+
     @abstractmethod
     def world_to_map(self, x: float, y: float, rotation: int) -> MapPose:
         """A world pose in the map frame of this episode."""
@@ -470,7 +476,7 @@ class ExecutionPhase:
             if self._try_step(steps[k], ctx, horizon):
                 k += 1
                 continue
-            if k == 0 or k in renavigated or not self._renavigate(steps[k]):
+            if k == 0 or k in renavigated or not self._renavigate(steps[k], ctx):
                 return k
             renavigated.add(k)
         return len(steps)
@@ -486,7 +492,7 @@ class ExecutionPhase:
             self._note(f'h {horizon}: {st} failed: {out.message}')
         return out.success
 
-    def _renavigate(self, step: InteractionStep) -> bool:
+    def _renavigate(self, step: InteractionStep, ctx: InteractionContext) -> bool:
         """ORACLE (expert navigation only): the expert's route from the current state to where
         ``step`` can be done; True if it moved the agent there.
 
@@ -498,6 +504,14 @@ class ExecutionPhase:
         """
         if self.config.navigation != 'expert' or self._nav.index < 0:
             return False
+        object_id = step.object_id or (ctx.held_id if step.reacquire else '')
+        route = self.robot.expert_route_to_action(step.action, object_id, step.object_type)
+        if route.success and route.actions:
+            failed = self._run_actions(route.actions)
+            self._note(f'ORACLE expert route to {step.action} {object_id or step.object_type}: '
+                       f'{len(route.actions)} actions'
+                       + (f', {failed.message}' if failed is not None else ''))
+            return failed is None
         index = self._navigation_before_pickup(step) if step.action == 'PickupObject' else None
         index = self._nav.index if index is None else index
         route = self.robot.expert_navigation(index, 0, False, self._expert_seed(index))

@@ -181,9 +181,20 @@ class NodeRobot(Robot):
                            ExpertNavigation.Request(subgoal_index=subgoal_index,
                                                     displacement_cells=displacement_cells,
                                                     random_horizon=random_horizon, seed=seed))
-        return ExpertOutcome(bool(reply.success), reply.message, tuple(reply.actions),
-                             float(reply.goal_x), float(reply.goal_y), int(reply.goal_rotation),
-                             int(reply.goal_horizon))
+        return _expert_outcome(reply)
+
+    def expert_route_to_action(self, action: str, object_id: str,
+                               object_type: str) -> ExpertOutcome:
+        reply = self.calls(ExpertNavigation, '/sim/gt/expert_navigation',
+                           ExpertNavigation.Request(action=action, object_id=object_id,
+                                                    object_type=object_type))
+        return _expert_outcome(reply)
+
+
+def _expert_outcome(reply: Any) -> ExpertOutcome:
+    return ExpertOutcome(bool(reply.success), reply.message, tuple(reply.actions),
+                         float(reply.goal_x), float(reply.goal_y), int(reply.goal_rotation),
+                         int(reply.goal_horizon))
 
 
 class ExecutionNode(Node):

@@ -16,6 +16,7 @@ from amslam_sim import benchmark
 from amslam_sim.benchmark import SubgoalSpec, TaskSpec
 from amslam_sim.errors import SimError
 from amslam_sim.geometry import GRID_M
+from amslam_sim.scene import Pose
 from amslam_sim.simulator import Observation, SimConfig, Simulator, StepResult
 
 
@@ -134,6 +135,35 @@ class EpisodeSession:
             raise SessionError(str(error)) from error
         if not plan.success or plan.goal is None:
             raise SessionError(plan.message)
-        goal = plan.goal
-        return ExpertRoute(plan.actions, goal.i * GRID_M, goal.j * GRID_M, goal.rotation_deg,
+        return self._route(plan.actions, plan.goal)
+
+    def expert_route_to_action(self, action: str, object_id: str = '',
+                               object_type: str = '') -> ExpertRoute:
+        """The expert's navigation from the current pose to the cheapest pose from which
+        ``action`` succeeds in the current state, on ``object_id`` or else on any instance of
+        ``object_type``."""
+        from amslam_sim import expert
+
+        self._require_task()
+        scene = self.sim.scene
+        if object_id:
+            if object_id not in scene.objects:
+                raise SessionError(f"unknown objectId '{object_id}'")
+            candidates = [object_id]
+        else:
+            candidates = [o.object_id for o in scene.of_type(object_type)]
+            if not candidates:
+                raise SessionError(f"no object of type '{object_type}' in this scene")
+        field = expert.distance_field(self.sim)
+        found = expert.interaction_pose(self.sim, [(action, c) for c in candidates], None, field)
+        if found is None:
+            raise SessionError(f'no pose from which {action} {object_id or object_type} '
+                               'can be done')
+        goal, _ = found
+        actions = expert.path_actions(field, self.sim.state.horizon_deg, goal)
+        return self._route(tuple(actions), goal)
+
+    @staticmethod
+    def _route(actions: tuple[str, ...], goal: Pose) -> ExpertRoute:
+        return ExpertRoute(tuple(actions), goal.i * GRID_M, goal.j * GRID_M, goal.rotation_deg,
                            goal.horizon_deg)

@@ -188,9 +188,13 @@ class SimNode(Node):
     def on_expert(self, request: ExpertNavigation.Request,
                   response: ExpertNavigation.Response) -> ExpertNavigation.Response:
         try:
-            route = self.session.expert_navigation(
-                int(request.subgoal_index), int(request.displacement_cells),
-                bool(request.random_horizon), int(request.seed))
+            if request.action:
+                route = self.session.expert_route_to_action(request.action, request.object_id,
+                                                            request.object_type)
+            else:
+                route = self.session.expert_navigation(
+                    int(request.subgoal_index), int(request.displacement_cells),
+                    bool(request.random_horizon), int(request.seed))
         except SessionError as error:
             response.success, response.message = False, str(error)
             return response
