@@ -24,6 +24,8 @@ END_LIFT_M = 0.03         # aim at the object's middle, above the surface it res
 END_SKIP = 0.06           # ignore the last 6 % of the line (the object and what it rests on)
 MARGIN_M = 0.02
 LIFT_ABOVE_M = 1.0        # wall cabinets hanging higher than this may be raised instead
+# Built from all their rectangles (others from one: they are only cut from a side).
+MULTI_RECT = ('CounterTop', 'Shelf')
 MAX_LOSS = 0.6            # never cut away more than this fraction of a footprint at once
 
 
@@ -53,17 +55,21 @@ def _point(a: Vec3, b: Vec3, t: float) -> Vec3:
     return a[0] + (b[0] - a[0]) * t, a[1] + (b[1] - a[1]) * t, a[2] + (b[2] - a[2]) * t
 
 
-def _options(r: Rect, x0: float, y0: float, x1: float, y1: float) -> list[list[Rect]]:
-    """Ways to clear the strip [x0, x1] x [y0, y1] from the rectangle."""
+def _options(r: Rect, x0: float, y0: float, x1: float, y1: float,
+             pieces: bool = True) -> list[list[Rect]]:
+    """Ways to clear the strip [x0, x1] x [y0, y1] from the rectangle (with ``pieces``, also
+    removing just the strip, which leaves several rectangles)."""
     m = MARGIN_M
     out = [[(r[0], r[1], min(r[2], x0 - m), r[3])], [(max(r[0], x1 + m), r[1], r[2], r[3])],
-           [(r[0], r[1], r[2], min(r[3], y0 - m))], [(r[0], max(r[1], y1 + m), r[2], r[3])],
-           subtract(r, (x0 - m, y0 - m, x1 + m, y1 + m))]
+           [(r[0], r[1], r[2], min(r[3], y0 - m))], [(r[0], max(r[1], y1 + m), r[2], r[3])]]
+    if pieces:
+        out.append(subtract(r, (x0 - m, y0 - m, x1 + m, y1 + m)))
     return [[p for p in opt if p[2] - p[0] > 0.03 and p[3] - p[1] > 0.03] for opt in out]
 
 
 def carve_box(rects: list[Rect], z0: float, z1: float, a: Vec3, b: Vec3,
-              keep: tuple[float, float] | None, lift: bool) -> tuple[list[Rect], float] | None:
+              keep: tuple[float, float] | None, lift: bool,
+              pieces: bool = True) -> tuple[list[Rect], float] | None:
     """The footprint (and base height) with the sight line a-b cleared; None when it does not
     cut the line or no cut keeps ``keep`` inside without losing more than MAX_LOSS. With
     ``lift`` the object may instead be raised (its base above the line, half its height kept)."""
@@ -79,7 +85,7 @@ def carve_box(rects: list[Rect], z0: float, z1: float, a: Vec3, b: Vec3,
         x0, x1 = sorted((p[0], q[0]))
         y0, y1 = sorted((p[1], q[1]))
         best: list[Rect] | None = None
-        for opt in _options(r, x0, y0, x1, y1):
+        for opt in _options(r, x0, y0, x1, y1, pieces):
             kept = sum(area(o) for o in opt)
             if kept < (1 - MAX_LOSS) * area(r):
                 continue
@@ -113,9 +119,10 @@ def carve(specs: dict[str, FixedSpec], walls: list[Rect], wall_height: float,
         for spec in specs.values():
             if spec is parent or spec.object_type == 'Faucet':
                 continue
-            keep = (spec.anchor[0], spec.anchor[1])
+            keep = None if spec.object_type == 'Shelf' else (spec.anchor[0], spec.anchor[1])
             lift = spec.object_type == 'Cabinet' and spec.z0 > LIFT_ABOVE_M
-            new = carve_box(spec.rects, spec.z0, spec.top, a, b, keep, lift)
+            new = carve_box(spec.rects, spec.z0, spec.top, a, b, keep, lift,
+                            spec.object_type in MULTI_RECT)
             if new is not None:
                 top = spec.top
                 spec.rects, spec.z0 = new

@@ -113,10 +113,11 @@ def _toilet(spec: FixedSpec) -> SceneObject:
 
 
 def _shelf_board(spec: FixedSpec) -> SceneObject:
-    r = spec.rect
+    """A board (every piece left by the sight lines) with its top as surface."""
     return SceneObject(spec.object_id, spec.object_type,
-                       shape=[_box(r, spec.level - 0.03, spec.level)],
-                       surfaces=[_surface(r, spec.level)], facing_deg=spec.facing_deg)
+                       shape=[_box(r, spec.level - 0.03, spec.level) for r in spec.rects],
+                       surfaces=[_surface(r, spec.level) for r in spec.rects],
+                       facing_deg=spec.facing_deg)
 
 
 def _options(spec: FixedSpec) -> dict[str, object]:
