@@ -42,6 +42,7 @@ SINGLE_DOOR = ('Microwave',)
 HEAPS = ('GarbageCan', 'LaundryHamper', 'BathtubBasin', 'SinkBasin')
 _TABLE_LIKE = ('Dresser', 'Desk', 'SideTable', 'TVStand', 'DiningTable', 'CoffeeTable')
 LEG_M = 0.05
+LEAN_M = 0.08
 
 
 # ---------------------------------------------------------------------------------------------
@@ -233,19 +234,23 @@ def _movables(traj: dict[str, Any], floor: float) -> list[_Movable]:
     return out
 
 
-def _support(m: _Movable, size: Vec3, placed: dict[str, SceneObject]) -> SceneObject | None:
-    """The placed movable object this one lies in or on: the highest whose box holds (x, y)
-    and whose base is below the object's position."""
+def _support(m: _Movable, placed: dict[str, SceneObject], poses: dict[str, Vec3],
+             tables: AlfredTables) -> SceneObject | None:
+    """The placed movable object this one lies in or on, judged at their positions in the
+    data: the highest whose box (at its data position) holds (x, y) (within LEAN_M of a movable
+    receptacle that takes it: a spoon leaning in a cup) and whose base is below the object."""
     x, y, z = m.pos
     best: tuple[float, str, SceneObject] | None = None
-    for obj in placed.values():
-        b = obj.bbox
-        if not (b.lo[0] - 0.02 <= x <= b.hi[0] + 0.02 and b.lo[1] - 0.02 <= y <= b.hi[1] + 0.02):
+    for oid, obj in placed.items():
+        b, (px, py, pz) = obj.bbox, poses[oid]
+        hx, hy, h = b.size[0] / 2, b.size[1] / 2, b.size[2]
+        slack = LEAN_M if tables.accepts_type(obj.object_type, m.object_type) else 0.02
+        if abs(x - px) > hx + slack or abs(y - py) > hy + slack:
             continue
-        if not b.lo[2] - 0.02 <= z <= b.hi[2] + 0.12:
+        if not pz - 0.02 <= z <= pz + h + 0.12:
             continue
-        if best is None or (b.hi[2], obj.object_id) > best[:2]:
-            best = (b.hi[2], obj.object_id, obj)
+        if best is None or (pz + h, oid) > best[:2]:
+            best = (pz + h, oid, obj)
     return best[2] if best else None
 
 
@@ -262,9 +267,10 @@ def place_movables(traj: dict[str, Any], model: FloorPlanModel, objects: dict[st
     floor = floor_height(traj)
     movables = sorted(_movables(traj, floor), key=lambda m: (m.pos[2], m.object_id))
     placed: dict[str, SceneObject] = {}
+    poses: dict[str, Vec3] = {}
     for m in movables:
         size = _size(m.object_type, m.yaw)
-        support = _support(m, size, placed)
+        support = _support(m, placed, poses, tables)
         holder = support if support is not None and support.surfaces and \
             support.kind.movable_receptacle else None
         parent = holder or _fixed_parent(m, model, objects)
@@ -288,6 +294,7 @@ def place_movables(traj: dict[str, Any], model: FloorPlanModel, objects: dict[st
                           blocks_floor=False)
         obj = dataclasses.replace(obj, object_id=m.object_id)
         placed[m.object_id] = obj
+        poses[m.object_id] = m.pos
     return list(placed.values())
 
 
