@@ -14,8 +14,8 @@ from typing import Any
 
 import numpy as np
 
-from amslam_sim.alfred_coords import floor_height, start_pose, to_world
-from amslam_sim.alfred_evidence import movable_ids
+from amslam_sim.alfred_coords import floor_height, start_pose, thor_position, to_world
+from amslam_sim.alfred_evidence import movable_ids, pickup_parents
 from amslam_sim.alfred_fit import (
     OPEN_AT_START,
     TOP_SLAB_M,
@@ -266,6 +266,8 @@ def place_movables(traj: dict[str, Any], model: FloorPlanModel, objects: dict[st
     """The trajectory's movable objects resting where the data puts them."""
     floor = floor_height(traj)
     movables = sorted(_movables(traj, floor), key=lambda m: (m.pos[2], m.object_id))
+    candidates = {oid: thor_position(oid) for oid, o in objects.items() if o.kind.openable}
+    known = pickup_parents(traj, candidates)  # where the experts take things out of
     placed: dict[str, SceneObject] = {}
     poses: dict[str, Vec3] = {}
     for m in movables:
@@ -274,6 +276,10 @@ def place_movables(traj: dict[str, Any], model: FloorPlanModel, objects: dict[st
         holder = support if support is not None and support.surfaces and \
             support.kind.movable_receptacle else None
         parent = holder or _fixed_parent(m, model, objects)
+        inside = objects.get(known.get(m.object_id, ''))
+        if inside is not None and inside.kind.openable and inside.surfaces and \
+                parent is not inside and holder is None:
+            parent = inside  # the expert opened that one to take it out
         if parent is None and support is not None:
             parent = objects.get(support.parent or '') or placed.get(support.parent or '')
         x, y, z = m.pos
