@@ -14,8 +14,8 @@ from __future__ import annotations
 from collections.abc import Iterable
 
 from amslam_sim.alfred_coords import GridPose
-from amslam_sim.alfred_fit import FixedSpec, parent_spec
 from amslam_sim.alfred_rects import Rect, area, contains, subtract
+from amslam_sim.alfred_spec import FixedSpec, parent_spec
 from amslam_sim.geometry import GRID_M
 
 Vec3 = tuple[float, float, float]

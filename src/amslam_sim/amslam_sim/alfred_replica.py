@@ -24,9 +24,10 @@ from typing import Any
 
 from amslam_sim import alfred_data, benchmark
 from amslam_sim.alfred_data import AlfredDataError
-from amslam_sim.alfred_fit import FloorPlanModel, fit
+from amslam_sim.alfred_fit import fit
 from amslam_sim.alfred_rules import tables
 from amslam_sim.alfred_scene import build_scene
+from amslam_sim.alfred_spec import FloorPlanModel
 from amslam_sim.alfred_store import AlfredStore, TrajectoryRef, store
 from amslam_sim.alfred_tasks import task_spec
 from amslam_sim.benchmark import EpisodeSpec, TaskIndexError

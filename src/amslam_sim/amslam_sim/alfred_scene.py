@@ -16,15 +16,15 @@ import numpy as np
 
 from amslam_sim.alfred_coords import floor_height, start_pose, thor_position, to_world
 from amslam_sim.alfred_evidence import movable_ids, pickup_parents
-from amslam_sim.alfred_fit import (
+from amslam_sim.alfred_rects import Rect, contains, distance, subtract_all
+from amslam_sim.alfred_rules import AlfredTables, scene_rules
+from amslam_sim.alfred_spec import (
     OPEN_AT_START,
     TOP_SLAB_M,
     FixedSpec,
     FloorPlanModel,
     parent_spec,
 )
-from amslam_sim.alfred_rects import Rect, contains, distance, subtract_all
-from amslam_sim.alfred_rules import AlfredTables, scene_rules
 from amslam_sim.alfred_templates import template
 from amslam_sim.catalogue import KINDS, kind
 from amslam_sim.geometry import GRID_M, Box, Surface, heading
