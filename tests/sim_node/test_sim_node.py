@@ -196,3 +196,25 @@ def test_expert_route_to_an_interaction(sim: Client) -> None:
     unknown = sim.call(expert, ExpertNavigation.Request(action='OpenObject',
                                                         object_id='Cabinet|nowhere'))
     assert not unknown.success and 'unknown objectId' in unknown.message
+
+
+def _has_alfred_data() -> bool:
+    from amslam_sim import alfred_data
+
+    return alfred_data.has_data()
+
+
+@pytest.mark.skipif(not _has_alfred_data(), reason='no ALFRED data directory (AMSLAM_ALFRED_DATA)')
+def test_reset_accepts_alfred_splits(sim: Client) -> None:
+    reply = sim.reset('alfred_valid_seen', 3, 0)
+    assert reply.success, reply.message
+    task = reply.task
+    assert task.split == 'alfred_valid_seen' and task.index == 3
+    assert task.scene_id.startswith('FloorPlan') and task.goal_text and task.instructions
+    assert sim.spin_until(lambda: sim.tasks and sim.tasks[-1].split == 'alfred_valid_seen')
+    assert sim.step('RotateRight').success
+    unknown = sim.reset('alfred_no_such_file', 0, 0)
+    assert not unknown.success and 'alfred_no_such_file' in unknown.message
+    out_of_range = sim.reset('alfred_valid_seen', 10 ** 6, 0)
+    assert not out_of_range.success and 'out of range' in out_of_range.message
+    assert sim.reset('valid_unseen', 0, 0).success  # still serving

@@ -28,6 +28,7 @@ from . import checkpoint, data, evaluation
 from .baseline import KeywordParser
 from .inference import LoadedParser, load_parsers
 from .labels import DEFAULT_RULES, LABEL_RULES, TargetRules, subgoal_examples, target_examples
+from .model import ParserConfig
 from .tokenizer import Vocabulary
 from .training import Task, TrainSettings, fit, subgoal_task, target_task
 
@@ -40,6 +41,38 @@ VOCAB_MIN_COUNT = 2
 # {'target_parser': {'word_dropout': 0.0}} scored 0.827 instead of 0.818 target-and-container
 # accuracy on alfred_dev_unseen in a 3-epoch comparison (docs/parsers.md).
 SETTINGS_OVERRIDES: dict[str, dict[str, Any]] = {}
+
+
+def apply_overrides(settings: TrainSettings, overrides: Sequence[str]) -> TrainSettings:
+    """``key=value`` settings from the command line; ``model.key=value`` sets a ParserConfig size.
+
+    Values are parsed as int, then float, else kept as text. Unknown keys are a ValueError.
+    """
+    model_fields = set(ParserConfig.__dataclass_fields__) - {'vocab_size', 'step_classes'}
+    model = dict(settings.model)
+    changes: dict[str, Any] = {}
+    for item in overrides:
+        key, sep, text = item.partition('=')
+        if not sep or not key:
+            raise ValueError(f'--set expects key=value, got {item!r}')
+        value: Any = text
+        for kind in (int, float):
+            try:
+                value = kind(text)
+                break
+            except ValueError:
+                pass
+        if key.startswith('model.'):
+            name = key[len('model.'):]
+            if name not in model_fields:
+                raise ValueError(f'unknown model setting {name!r}; known: {sorted(model_fields)}')
+            model[name] = value
+        elif key in TrainSettings.__dataclass_fields__ and key != 'model':
+            changes[key] = value
+        else:
+            known = sorted(set(TrainSettings.__dataclass_fields__) - {'model'})
+            raise ValueError(f'unknown training setting {key!r}; known: {known} or model.<size>')
+    return replace(settings, model=model, **changes)
 
 
 def _git_commit() -> str | None:
@@ -68,7 +101,7 @@ def _rounded(metrics: dict[str, Any]) -> dict[str, Any]:
 
 def _train_one(task: Task, train_rows: list[Any], dev_rows: list[Any], sample_rows: list[Any],
                vocab_texts: list[str], settings: TrainSettings, out: Path,
-               provenance: dict[str, Any]) -> dict[str, Any]:
+               provenance: dict[str, Any], overrides: Sequence[str] = ()) -> dict[str, Any]:
     if task.uses_next:
         def metrics_of(p: LoadedParser, rows: list[Any]) -> dict[str, float]:
             return evaluation.target_metrics(evaluation.LearnedPredictor(None, p), rows)
@@ -85,6 +118,7 @@ def _train_one(task: Task, train_rows: list[Any], dev_rows: list[Any], sample_ro
             return (m['subgoal_nav_accuracy'] + m['subgoal_type_accuracy']) / 2, m
 
     settings = replace(settings, **SETTINGS_OVERRIDES.get(task.name, {}))
+    settings = apply_overrides(settings, overrides)
     vocab = Vocabulary.build(vocab_texts, VOCAB_MIN_COUNT, settings.tokenizer)
     model, info = fit(task, train_rows, vocab, select, settings, label=task.name)
     checkpoint.round_trip_float16(model)  # measure exactly what ships
@@ -136,13 +170,13 @@ def train(args: argparse.Namespace) -> dict[str, Any]:
     if args.which in ('both', 'subgoal'):
         results['subgoal_parser'] = _train_one(
             subgoal_task(), sub_train, subgoal_examples(dev_trajs), sample_sub, vocab_texts,
-            settings, out, provenance)
+            settings, out, provenance, args.set)
     if args.which in ('both', 'target'):
         task = target_task(alfred_data.constants()['OBJECTS'])
         results['target_parser'] = _train_one(
             task, target_examples(train_trajs), target_examples(dev_trajs), sample_tgt,
             vocab_texts, settings, out,
-            {**provenance, 'label_rules': DEFAULT_RULES.to_dict()})
+            {**provenance, 'label_rules': DEFAULT_RULES.to_dict()}, args.set)
     return {'out': str(out), **results}
 
 
@@ -181,6 +215,9 @@ def build_parser() -> argparse.ArgumentParser:
     tr.add_argument('--seed', type=int, default=0)
     tr.add_argument('--limit', type=int, default=0,
                     help='train on the first N trajectories only (smoke runs)')
+    tr.add_argument('--set', action='append', default=[], metavar='KEY=VALUE',
+                    help='override a training setting (word_dropout=0, label_smoothing=0.1, '
+                         'model.d_model=192, ...); repeatable')
     ev = sub.add_parser('eval', help='print accuracies (learned and baseline) as JSON')
     which = ev.add_mutually_exclusive_group(required=True)
     which.add_argument('--split', help='ALFRED split name, e.g. alfred_dev_unseen')
@@ -196,8 +233,14 @@ def build_parser() -> argparse.ArgumentParser:
 
 def main(argv: Sequence[str] | None = None) -> int:
     argv = list(sys.argv[1:] if argv is None else argv)
-    args = build_parser().parse_args(argv)
+    cli = build_parser()
+    args = cli.parse_args(argv)
     args.argv = argv
+    if args.command == 'train':
+        try:
+            apply_overrides(TrainSettings(), args.set)
+        except ValueError as exc:
+            cli.error(str(exc))
     result = train(args) if args.command == 'train' else evaluate(args)
     print(json.dumps(result, indent=1))
     return 0
