@@ -11,11 +11,9 @@ from __future__ import annotations
 
 from typing import Any
 
-import rclpy
-from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 
-from amslam_common.dds import use_loopback
+from amslam_common.spin import spin_node
 from amslam_interaction.parsers import load_parsers
 from amslam_msgs.srv import ParseInstruction
 
@@ -60,19 +58,7 @@ class ParserNode(Node):
 
 
 def main(args: list[str] | None = None) -> None:
-    use_loopback()
-    rclpy.init(args=args)
-    node = None
-    try:
-        node = ParserNode()
-        rclpy.spin(node)
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
-    finally:
-        if node is not None:
-            node.destroy_node()
-        if rclpy.ok():
-            rclpy.shutdown()
+    spin_node(ParserNode, args)
 
 
 if __name__ == '__main__':
