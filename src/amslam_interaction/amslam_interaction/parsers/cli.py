@@ -27,7 +27,14 @@ from amslam_sim import alfred_data
 from . import checkpoint, data, evaluation
 from .baseline import KeywordParser
 from .inference import LoadedParser, load_parsers
-from .labels import DEFAULT_RULES, LABEL_RULES, TargetRules, subgoal_examples, target_examples
+from .labels import (
+    DEFAULT_RULES,
+    LABEL_RULES,
+    TargetRules,
+    rules_of,
+    subgoal_examples,
+    target_examples,
+)
 from .model import ParserConfig
 from .tokenizer import Vocabulary
 from .training import Task, TrainSettings, fit, subgoal_task, target_task
@@ -37,10 +44,10 @@ DEV_SPLIT = 'alfred_dev_unseen'
 FIXED_SAMPLE_SPLIT = DEV_SPLIT
 FIXED_SAMPLE_TRAJECTORIES = 60  # the first 60 trajectories of alfred_dev_unseen, in file order
 VOCAB_MIN_COUNT = 2
-# Per-parser departures from TrainSettings' defaults (none in the shipped checkpoints). Candidate:
-# {'target_parser': {'word_dropout': 0.0}} scored 0.827 instead of 0.818 target-and-container
-# accuracy on alfred_dev_unseen in a 3-epoch comparison (docs/parsers.md).
-SETTINGS_OVERRIDES: dict[str, dict[str, Any]] = {}
+# Per-parser departures from TrainSettings' defaults, as the shipped checkpoints were trained
+# (`train --set` adds to them). The target parser reads no word dropout: 0.866 instead of 0.858
+# target-and-container accuracy on alfred_dev_unseen over 10 epochs (docs/parsers.md).
+SETTINGS_OVERRIDES: dict[str, dict[str, Any]] = {'target_parser': {'word_dropout': 0.0}}
 
 
 def apply_overrides(settings: TrainSettings, overrides: Sequence[str]) -> TrainSettings:
@@ -183,12 +190,13 @@ def train(args: argparse.Namespace) -> dict[str, Any]:
 def evaluate(args: argparse.Namespace) -> dict[str, Any]:
     t0 = time.monotonic()
     trajs = data.load(split=args.split, data=args.data)
-    rules = LABEL_RULES[args.labels]
-    subs, tgts = subgoal_examples(trajs), target_examples(trajs, rules)
     parser = load_parsers(args.checkpoint_dir)
+    # by default, the rules the target parser was trained with (recorded in its sidecar)
+    rules = LABEL_RULES[args.labels] if args.labels else rules_of(parser.target.meta)
+    subs, tgts = subgoal_examples(trajs), target_examples(trajs, rules)
     learned = evaluation.LearnedPredictor.of(parser)
     source = {'split': args.split} if args.split else {'data': str(args.data)}
-    result: dict[str, Any] = {**source, 'trajectories': len(trajs), 'labels': args.labels,
+    result: dict[str, Any] = {**source, 'trajectories': len(trajs), 'label_rules': rules.to_dict(),
                               **_rounded(evaluation.evaluate(learned, subs, tgts))}
     if args.by_next_type:
         result['by_next_subgoal_type'] = {
@@ -224,8 +232,10 @@ def build_parser() -> argparse.ArgumentParser:
     which.add_argument('--data', type=Path, help='any .jsonl.gz file in the data format')
     ev.add_argument('--checkpoint-dir', help='default: the shipped checkpoints')
     ev.add_argument('--no-baseline', action='store_true')
-    ev.add_argument('--labels', choices=sorted(LABEL_RULES), default='shipped',
-                    help='target label rules: shipped (default) or first (the first checkpoints)')
+    ev.add_argument('--labels', choices=sorted(LABEL_RULES), default=None,
+                    help="target label rules (default: the ones the target parser's sidecar "
+                         "records): shipped (spatial containers, PutObject without container) "
+                         "or first (the first checkpoints' rules)")
     ev.add_argument('--by-next-type', action='store_true',
                     help='also split the target metrics by the next subgoal type')
     return parser
