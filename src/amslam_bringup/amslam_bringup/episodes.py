@@ -48,8 +48,12 @@ def add_eval_parser(sub: Any, common: CommonArgs) -> None:
     parser = sub.add_parser('eval', help='run many episodes on one long-lived graph')
     common(parser)
     _episode_args(parser)
-    parser.add_argument('--episodes', type=int, required=True, help='task indices 0..N-1')
+    parser.add_argument('--episodes', type=int, required=True,
+                        help='how many episodes: task indices start, start+stride, ...')
     parser.add_argument('--start', type=int, default=0, help='first task index')
+    parser.add_argument('--stride', type=int, default=1,
+                        help='step between task indices (ALFRED splits are sorted by task type: '
+                             'a stride spreads a sample over all of them)')
     parser.add_argument('--out', type=Path, required=True,
                         help='results folder: results.jsonl (one line per episode), summary.json')
     parser.add_argument('--resume', action='store_true', help='skip episodes already in --out')
@@ -206,8 +210,11 @@ def run_eval_command(args: argparse.Namespace) -> int:
     if results_path.exists() and not args.resume:
         log(f'error: {results_path} exists; pass --resume to continue it or choose another --out')
         return 2
+    if args.stride < 1 or args.episodes < 1 or args.start < 0:
+        log('error: --episodes and --stride must be at least 1, --start at least 0')
+        return 2
     done = _finished(results_path) if args.resume else set()
-    indices = [i for i in range(args.start, args.start + args.episodes)
+    indices = [i for i in range(args.start, args.start + args.episodes * args.stride, args.stride)
                if (args.split, i, args.seed) not in done]
     log(f'{len(indices)} episodes to run ({len(done)} already in {results_path})')
 
