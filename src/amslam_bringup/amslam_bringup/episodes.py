@@ -201,6 +201,13 @@ def _append(path: Path, row: dict[str, Any]) -> None:
         os.fsync(stream.fileno())
 
 
+def eval_indices(start: int, episodes: int, stride: int, done: set[int]) -> list[int]:
+    """Task indices start, start + stride, ... (``episodes`` of them) that are not yet done."""
+    if episodes < 1 or stride < 1 or start < 0:
+        raise ValueError('--episodes and --stride must be at least 1, --start at least 0')
+    return [i for i in range(start, start + episodes * stride, stride) if i not in done]
+
+
 def run_eval_command(args: argparse.Namespace) -> int:
     from amslam_bringup.orchestrate import run_graph
 
@@ -210,12 +217,14 @@ def run_eval_command(args: argparse.Namespace) -> int:
     if results_path.exists() and not args.resume:
         log(f'error: {results_path} exists; pass --resume to continue it or choose another --out')
         return 2
-    if args.stride < 1 or args.episodes < 1 or args.start < 0:
-        log('error: --episodes and --stride must be at least 1, --start at least 0')
-        return 2
     done = _finished(results_path) if args.resume else set()
-    indices = [i for i in range(args.start, args.start + args.episodes * args.stride, args.stride)
-               if (args.split, i, args.seed) not in done]
+    try:
+        indices = eval_indices(args.start, args.episodes, args.stride,
+                               {i for split, i, seed in done
+                                if (split, seed) == (args.split, args.seed)})
+    except ValueError as error:
+        log(f'error: {error}')
+        return 2
     log(f'{len(indices)} episodes to run ({len(done)} already in {results_path})')
 
     def body(probe: Any, launcher: GraphLauncher) -> int:
