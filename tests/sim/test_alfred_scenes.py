@@ -8,23 +8,13 @@ import math
 import numpy as np
 import pytest
 
-from amslam_sim import alfred_data, navigation
+from amslam_sim import navigation
 from amslam_sim.alfred_coords import object_type, thor_position
 from amslam_sim.alfred_rects import cells_under
 from amslam_sim.geometry import GRID_M
+from tests.support.alfred import NEEDS_ALFRED
 
-pytestmark = [
-    pytest.mark.data,
-    pytest.mark.skipif(not alfred_data.has_data(),
-                       reason='no ALFRED data directory (set AMSLAM_ALFRED_DATA)'),
-]
-
-
-@pytest.fixture(scope='module')
-def provider():
-    from amslam_sim import alfred_replica
-
-    return alfred_replica.provider()
+pytestmark = NEEDS_ALFRED
 
 
 @pytest.fixture(scope='module')

@@ -6,19 +6,9 @@ import pytest
 
 from amslam_sim import alfred_data, benchmark
 from amslam_sim.alfred_coords import object_type
+from tests.support.alfred import NEEDS_ALFRED
 
-pytestmark = [
-    pytest.mark.data,
-    pytest.mark.skipif(not alfred_data.has_data(),
-                       reason='no ALFRED data directory (set AMSLAM_ALFRED_DATA)'),
-]
-
-
-@pytest.fixture(scope='module')
-def provider():
-    from amslam_sim import alfred_replica
-
-    return alfred_replica.provider()
+pytestmark = NEEDS_ALFRED
 
 
 def test_splits_are_registered_with_the_benchmark(provider):

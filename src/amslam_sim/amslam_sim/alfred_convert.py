@@ -35,7 +35,7 @@ from pathlib import Path
 from typing import Any
 
 from amslam_sim import alfred_data
-from amslam_sim.progress import Progress
+from amslam_sim.progress import NullStream, Progress
 
 API_KEYS = ('action', 'objectId', 'receptacleObjectId')
 LAYOUT_SUFFIXES = ('-layout.npy', '-objects.json', '-openable.json')
@@ -156,7 +156,7 @@ def convert(root: Path, out: Path, splits_to_convert: list[str] | None = None,
         files = sorted((json_root / split).glob('*/*/traj_data.json'))
         if not files:
             raise ConvertError(f'no trajectories in {json_root / split}')
-        bar = Progress(len(files), f'convert {split}', stream=None if not quiet else _Null())
+        bar = Progress(len(files), f'convert {split}', stream=None if not quiet else NullStream())
         with gzip.open(out / f'{split}.jsonl.gz', 'wt', encoding='utf-8') as stream:
             for path in files:
                 traj = json.loads(path.read_text())
@@ -176,17 +176,6 @@ def convert(root: Path, out: Path, splits_to_convert: list[str] | None = None,
     _write_constants(root, out, constants)
     _write_splits(out, splits)
     return counts
-
-
-class _Null:
-    def write(self, _text: str) -> None:
-        pass
-
-    def flush(self) -> None:
-        pass
-
-    def isatty(self) -> bool:
-        return False
 
 
 def main(argv: list[str] | None = None) -> int:

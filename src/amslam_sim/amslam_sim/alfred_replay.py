@@ -28,7 +28,7 @@ from amslam_sim import alfred_replica
 from amslam_sim.alfred_coords import interaction_target
 from amslam_sim.drawlist import is_hidden
 from amslam_sim.goals import goal_conditions
-from amslam_sim.progress import Progress
+from amslam_sim.progress import NullStream, Progress
 from amslam_sim.simulator import SimConfig, Simulator
 from amslam_sim.vocabulary import INTERACTION_ACTIONS
 
@@ -157,7 +157,7 @@ def run(split: str, limit: int | None = None, sample: int | None = None,
     chosen = select(len(refs), limit, sample)
     sim = Simulator(config)
     summary = Summary(split)
-    bar = Progress(len(chosen), f'replay {split}', stream=None if not quiet else _Null())
+    bar = Progress(len(chosen), f'replay {split}', stream=None if not quiet else NullStream())
     start = time.monotonic()
     for k in chosen:
         traj = provider.store.trajectory(refs[k])
@@ -167,17 +167,6 @@ def run(split: str, limit: int | None = None, sample: int | None = None,
     bar.close()
     summary.seconds = time.monotonic() - start
     return summary
-
-
-class _Null:
-    def write(self, _text: str) -> None:
-        pass
-
-    def flush(self) -> None:
-        pass
-
-    def isatty(self) -> bool:
-        return False
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -50,3 +50,16 @@ class Progress:
         if message:
             self.stream.write(message + '\n')
         self.stream.flush()
+
+
+class NullStream:
+    """A text stream that discards everything (a quiet Progress)."""
+
+    def write(self, _text: str) -> int:
+        return 0
+
+    def flush(self) -> None:
+        pass
+
+    def isatty(self) -> bool:
+        return False
