@@ -11,6 +11,7 @@ import pytest
 from amslam_interaction.execution import (
     ExecutionConfig,
     ExecutionPhase,
+    ExecutionResult,
     ExpertOutcome,
     PlanOutcome,
     Robot,
@@ -310,12 +311,9 @@ class PositionMasks(MaskSource):
         return Detection(object_type, m, 1.0, prefer_object_id or f'{object_type}|1')
 
 
-def test_expert_navigation_again_between_the_actions_of_a_subgoal() -> None:
-    """The cabinet the expert opened hides the bowl from the pose it chose: after the Open,
-    the expert's navigation from there leads to where the bowl can be taken."""
-    routes = [ExpertOutcome(True, 'ok', ('RotateRight',), 0.0, 0.0, 90, 30),
-              ExpertOutcome(True, 'ok', ('MoveAhead',), 0.25, 0.0, 90, 30)]
-    robot = FakeRobot(expert=routes)
+def _take_the_bowl_from_the_cabinet(robot: FakeRobot) -> tuple[PositionMasks, ExecutionResult]:
+    """Go to a cabinet and take a bowl that is visible only from x > 0.1 (after one MoveAhead);
+    checks the actions every expert re-navigation variant ends with."""
     masks = PositionMasks(robot, lambda t, r: t == 'Cabinet' or r.s.x > 0.1)
     goto = Subgoal(0, 'GotoLocation', 'Bowl', 'Cabinet', object_ids=('Cabinet|4',))
     pick = Subgoal(1, 'PickupObject', 'Bowl', 'Cabinet', object_ids=('Bowl|2',))
@@ -323,6 +321,16 @@ def test_expert_navigation_again_between_the_actions_of_a_subgoal() -> None:
                             ExecutionConfig(navigation='expert')).run([goto, pick])
     assert robot.actions == ['RotateRight', 'OpenObject', 'MoveAhead', 'PickupObject',
                              'CloseObject']
+    return masks, result
+
+
+def test_expert_navigation_again_between_the_actions_of_a_subgoal() -> None:
+    """The cabinet the expert opened hides the bowl from the pose it chose: after the Open,
+    the expert's navigation from there leads to where the bowl can be taken."""
+    routes = [ExpertOutcome(True, 'ok', ('RotateRight',), 0.0, 0.0, 90, 30),
+              ExpertOutcome(True, 'ok', ('MoveAhead',), 0.25, 0.0, 90, 30)]
+    robot = FakeRobot(expert=routes)
+    masks, result = _take_the_bowl_from_the_cabinet(robot)
     assert [c[:3] for c in robot.expert_calls] == [(0, 0, False), (0, 0, False)]
     assert ('Bowl', 'Bowl|2') in masks.queries and ('Cabinet', 'Cabinet|4') in masks.queries
     assert result.subgoals_completed == 2 and 'ORACLE expert re-navigation' in result.log[1]
@@ -428,13 +436,7 @@ def test_expert_route_to_the_failed_action_is_preferred() -> None:
     first = ExpertOutcome(True, 'ok', ('RotateRight',), 0.0, 0.0, 90, 30)
     robot = ActionRouteRobot(ExpertOutcome(True, 'ok', ('MoveAhead',), 0.25, 0.0, 90, 30),
                              expert=[first])
-    masks = PositionMasks(robot, lambda t, r: t == 'Cabinet' or r.s.x > 0.1)
-    goto = Subgoal(0, 'GotoLocation', 'Bowl', 'Cabinet', object_ids=('Cabinet|4',))
-    pick = Subgoal(1, 'PickupObject', 'Bowl', 'Cabinet', object_ids=('Bowl|2',))
-    result = ExecutionPhase(robot, masks, OracleInteractionPolicy(),
-                            ExecutionConfig(navigation='expert')).run([goto, pick])
-    assert robot.actions == ['RotateRight', 'OpenObject', 'MoveAhead', 'PickupObject',
-                             'CloseObject']
+    _, result = _take_the_bowl_from_the_cabinet(robot)
     assert robot.action_calls == [('PickupObject', 'Bowl|2', 'Bowl')]
     assert [c[:3] for c in robot.expert_calls] == [(0, 0, False)]
     assert 'ORACLE expert route to PickupObject Bowl|2' in result.log[1]
