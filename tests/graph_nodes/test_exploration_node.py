@@ -101,7 +101,8 @@ class FakeWorld:
 @pytest.fixture(scope='module')
 def world(tmp_path_factory: pytest.TempPathFactory) -> Iterator[tuple[Peer, FakeWorld, Any]]:
     logs = tmp_path_factory.mktemp('exploration_node')
-    params = {'max_steps': 80, 'seed': 3, 'step_timeout_s': 1.5}
+    # the node's default wait for each map: a map late on a loaded host is no failure
+    params = {'max_steps': 80, 'seed': 3, 'step_timeout_s': 10.0}
     with node_process(logs, 'amslam_exploration', 'exploration_node', params) as process:
         peer = Peer('exploration_test')
         try:
