@@ -440,3 +440,47 @@ def test_expert_route_to_the_failed_action_is_preferred() -> None:
     assert robot.action_calls == [('PickupObject', 'Bowl|2', 'Bowl')]
     assert [c[:3] for c in robot.expert_calls] == [(0, 0, False)]
     assert 'ORACLE expert route to PickupObject Bowl|2' in result.log[1]
+
+
+class ObservedRobot(FakeRobot):
+    """Plans succeed only for the target types the map has a sign of."""
+
+    def __init__(self, observed: set[str], **kwargs: object) -> None:
+        super().__init__(**kwargs)
+        self.observed = observed
+
+    def plan(self, target: str, container: str, start: MapPose,
+             blocked: tuple[tuple[int, int, int], ...] = ()) -> PlanOutcome:
+        self.plan_calls.append((target, container, start))
+        if target in self.observed or container in self.observed:
+            return PlanOutcome(True, 'ok', '', WP, ('MoveAhead',))
+        return PlanOutcome(False, f'no sign of {target}', 'NOT_OBSERVED')
+
+
+GOTO_TV_STAND = Subgoal(0, 'GotoLocation', 'Bowl', 'Dresser', source='parser',
+                        alternatives=(('Vase', 'Shelf'), ('Bowl', 'TVStand')))
+PICK_ANY = Subgoal(1, 'PickupObject', source='parser')
+
+
+def test_a_reading_the_map_has_no_sign_of_falls_back_on_the_next_observed_one() -> None:
+    robot = ObservedRobot({'TVStand'})
+    result = phase(robot, {'Bowl': {30: 40}}).run([GOTO_TV_STAND, PICK_ANY])
+    assert [c[:2] for c in robot.plan_calls] == [
+        ('Bowl', 'Dresser'), ('Vase', 'Shelf'), ('Bowl', 'TVStand'), ('Bowl', 'TVStand')]
+    assert "the parser's reading Bowl (in TVStand) instead" in result.log[0]
+    assert result.subgoals_completed == 2  # the pickup acts on the reading navigated to
+    assert robot.actions[0] == 'MoveAhead' and robot.actions[-1] == 'PickupObject'
+
+
+def test_no_fallback_when_the_first_reading_is_observed_or_the_switch_is_off() -> None:
+    robot = ObservedRobot({'Dresser', 'TVStand'})
+    phase(robot, {'Bowl': {30: 40}}).run([GOTO_TV_STAND])
+    assert [c[:2] for c in robot.plan_calls] == [('Bowl', 'Dresser'), ('Bowl', 'Dresser')]
+    robot = ObservedRobot({'TVStand'})
+    result = phase(robot, {}, use_parser_alternatives=False).run([GOTO_TV_STAND])
+    assert [c[:2] for c in robot.plan_calls] == [('Bowl', 'Dresser')]
+    assert 'NOT_OBSERVED' in result.log[0] and result.subgoals_completed == 0
+    robot = ObservedRobot(set())
+    result = phase(robot, {}).run([GOTO_TV_STAND])
+    assert "nor of the parser's 2 other readings" in result.log[0]
+    assert len(robot.plan_calls) == 4  # first, the two alternatives, then the plan itself

@@ -185,3 +185,21 @@ def test_parser_subgoal_source_pairs_each_instruction_with_the_next() -> None:
 
     with pytest.raises(SubgoalSourceError, match='not available'):
         ParserSubgoalSource(unavailable).subgoals(['Walk to the apple.'])
+
+
+def test_parser_subgoal_source_keeps_the_probable_other_readings_as_alternatives() -> None:
+    reply = SimpleNamespace(
+        success=True, message='', is_navigation=True, subgoal_type='GotoLocation',
+        target='Bowl', container='Dresser',
+        candidate_targets=['Bowl', 'Bowl', 'Vase', 'Bowl', 'Bowl', 'Vase'],
+        candidate_containers=['Dresser', 'Shelf', 'None', 'TVStand', 'Shelf', 'Box'],
+        candidate_probabilities=[0.34, 0.31, 0.09, 0.08, 0.06, 0.01])
+    got = ParserSubgoalSource(lambda a, b: reply).subgoals(['Go to the TV stand.'])
+    # the first reading is the subgoal itself; duplicates and improbable ones are left out
+    assert got[0].target == 'Bowl' and got[0].container == 'Dresser'
+    assert got[0].alternatives == (('Bowl', 'Shelf'), ('Vase', ''), ('Bowl', 'TVStand'))
+    strict = ParserSubgoalSource(lambda a, b: reply, min_alternative_probability=0.2)
+    assert strict.subgoals(['Go to the TV stand.'])[0].alternatives == (('Bowl', 'Shelf'),)
+    old = SimpleNamespace(**{k: v for k, v in vars(reply).items()
+                             if not k.startswith('candidate_')})
+    assert ParserSubgoalSource(lambda a, b: old).subgoals(['x'])[0].alternatives == ()

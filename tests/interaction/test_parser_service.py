@@ -68,6 +68,16 @@ def test_service_answers(client) -> None:
     for p in (r.navigation_confidence, r.subgoal_type_confidence, r.target_confidence,
               r.container_confidence):
         assert 0.5 < p <= 1.0
+    # The ranked readings: the answer first, then others, most probable first.
+    assert (r.candidate_targets[0], r.candidate_containers[0]) == (r.target, r.container)
+    assert len(r.candidate_targets) == len(r.candidate_containers) == len(
+        r.candidate_probabilities) > 1
+    assert list(r.candidate_probabilities[1:]) == sorted(r.candidate_probabilities[1:],
+                                                         reverse=True)
+    assert r.candidate_probabilities[0] == pytest.approx(
+        r.container_confidence * r.target_confidence, rel=1e-3)
+    assert len(set(zip(r.candidate_targets, r.candidate_containers, strict=True))) == len(
+        r.candidate_targets)
     pick = client('Pick up the apple from the counter.', '')
     assert pick.success and not pick.is_navigation and pick.subgoal_type == 'PickupObject'
 

@@ -128,6 +128,29 @@ def test_predict_finds_the_most_probable_label_pair() -> None:
     assert not torch.allclose(lg_a, lg_b)
 
 
+def test_beam_search_keeps_the_k_most_probable_label_pairs() -> None:
+    model = _tiny([4, 5])
+    ids = torch.randint(4, 30, (3, 7))
+    ids[:, 0] = CLS_ID
+    segs = torch.zeros_like(ids)
+    labels, probs = model.beam_search(ids, segs, beam=4, keep=6)
+    assert labels.shape == (3, 6, 2) and probs.shape == (3, 6, 2)
+    with torch.no_grad():
+        memory, pad = model.encode(ids, segs)
+    for b in range(3):
+        joint = {}
+        for c in range(4):  # beam 4 covers every container: the search is exhaustive here
+            with torch.no_grad():
+                lg = model.decode(memory[b:b + 1], pad[b:b + 1], torch.tensor([[c]]))
+            for t in range(5):
+                joint[(c, t)] = float(lg[0].softmax(-1)[0, c] * lg[1].softmax(-1)[0, t])
+        best6 = sorted(joint, key=joint.get, reverse=True)[:6]
+        assert [tuple(x) for x in labels[b].tolist()] == best6
+        assert probs[b].prod(-1).tolist() == pytest.approx([joint[k] for k in best6], rel=1e-4)
+    top, _ = model.predict(ids, segs, beam=4)
+    assert top.tolist() == labels[:, 0].tolist()
+
+
 def test_padding_does_not_change_predictions() -> None:
     model = _tiny([3, 2])
     ids = torch.tensor([[CLS_ID, 5, 6, 7, SEP_ID]])

@@ -72,6 +72,10 @@ VARIANTS: dict[str, Variant] = {v.name: v for v in (
                     planner={'use_backup_steps': False}),
     _oracle_explore('rand-horizon', 'Table 4: + random horizon (no horizon search/backtracking)',
                     execution={'horizon_strategy': 'random'}),
+    _oracle_explore('no-parser-alternatives',
+                    "beyond the paper, with --subgoals parser: only the target parser's first "
+                    'reading (no fallback on its next readings when the map has no sign of it)',
+                    execution={'use_parser_alternatives': False}),
 )}
 DEFAULT_VARIANT = 'oracle-random-explore'
 SUBGOAL_SOURCES = ('oracle', 'parser')

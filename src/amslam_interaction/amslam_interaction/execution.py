@@ -10,6 +10,11 @@ For every subgoal in order:
   horizon with the largest target mask of confidence > 0.8 (the container's when the target is
   never seen; 30 when nothing is), ``'random'`` draws one horizon from
   {60, ..., -30} with a seeded RNG (no search, no backtracking).
+  When the planner answers NOT_OBSERVED (no sign of the target nor its container on the map)
+  and the subgoal carries the target parser's other readings (``alternatives``), the first
+  reading the map has a sign of is navigated to instead (``use_parser_alternatives``; the
+  interactions after it then act on that reading's target): a scene-aware choice among the
+  readings the language leaves open ("the TV stand" is a Dresser, a Shelf or a TVStand).
   ``navigation='expert'`` (ORACLE) executes the simulator expert's actions to the subgoal's
   interaction pose (optionally displaced / at a random horizon) and keeps its final horizon:
   the expert's pose is the whole point of the "GT navigation" variants, so there is no search
@@ -33,7 +38,7 @@ from __future__ import annotations
 import itertools
 from abc import ABC, abstractmethod
 from collections.abc import Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
@@ -58,6 +63,7 @@ HORIZON_UNKNOWN = -1000
 NAVIGATIONS = ('planner', 'expert')
 HORIZON_STRATEGIES = ('search', 'random')
 DONE, FAILURES, STEPS, ERROR = 'done', 'failures', 'steps', 'error'
+NOT_OBSERVED = 'NOT_OBSERVED'  # the planner's error code for a target with no sign on the map
 
 
 @dataclass(frozen=True)
@@ -171,6 +177,7 @@ class ExecutionConfig:
     max_steps: int = 1000
     max_failures: int = 10
     max_replans: int = 3
+    use_parser_alternatives: bool = True
 
     def __post_init__(self) -> None:
         if self.navigation not in NAVIGATIONS:
@@ -325,6 +332,8 @@ class ExecutionPhase:
 
     # -- navigation -----------------------------------------------------------------------------
     def _navigate(self, sg: Subgoal) -> bool:
+        if self.config.navigation == 'planner':
+            sg = self._observed_reading(sg)
         self._nav = _NavigationContext(sg.target, sg.container, object_ids=sg.object_ids,
                                        index=sg.index)
         if self.config.navigation == 'expert':
@@ -337,6 +346,25 @@ class ExecutionPhase:
                 'search')
             self._nav.tries = backtrack_horizons(h) if search else [h]
         return arrived
+
+    def _observed_reading(self, sg: Subgoal) -> Subgoal:
+        """``sg``, or its first alternative reading the map has a sign of when it has none of
+        ``sg``'s target and container (the planner's NOT_OBSERVED)."""
+        if not (self.config.use_parser_alternatives and sg.alternatives and sg.target):
+            return sg
+        first = self.robot.plan(sg.target, sg.container, self.robot.map_pose(),
+                                tuple(self._blocked))
+        if first.success or first.error_code != NOT_OBSERVED:
+            return sg
+        for target, container in sg.alternatives:
+            plan = self.robot.plan(target, container, self.robot.map_pose(), tuple(self._blocked))
+            if plan.success or plan.error_code != NOT_OBSERVED:
+                self._note(f'no sign of {sg.target} (in {sg.container or "nothing"}) on the map; '
+                           f"the parser's reading {target} (in {container or 'nothing'}) instead")
+                return replace(sg, target=target, container=container)
+        self._note(f"no sign of {sg.target} nor of the parser's {len(sg.alternatives)} other "
+                   'readings on the map')
+        return sg
 
     def _navigate_expert(self, sg: Subgoal) -> bool:
         cfg = self.config

@@ -17,8 +17,10 @@ interaction, one ``/sim/gt/object_mask`` call per object type (the planned insta
 Parameters: ``navigation`` (``planner`` | ``expert``), ``expert_displacement_cells`` (0),
 ``expert_random_horizon`` (false), ``horizon_strategy`` (``search`` | ``random``),
 ``subgoal_source`` (``oracle`` | ``parser``), ``interaction_policy`` (``oracle``), ``seed`` (0),
-``max_steps`` (1000), ``max_failures`` (10), ``service_timeout_s`` (10.0), ``state_wait_s`` (5.0:
-how long a run waits for the first agent state).
+``max_steps`` (1000), ``max_failures`` (10), ``use_parser_alternatives`` (true: with the parser
+as subgoal source, fall back on the target parser's next readings when the map has no sign of its
+first), ``service_timeout_s`` (10.0), ``state_wait_s`` (5.0: how long a run waits for the first
+agent state).
 """
 
 from __future__ import annotations
@@ -211,7 +213,9 @@ class ExecutionNode(Node):
             horizon_strategy=str(self.declare_parameter('horizon_strategy', 'search').value),
             seed=int(self.declare_parameter('seed', 0).value),
             max_steps=int(self.declare_parameter('max_steps', 1000).value),
-            max_failures=int(self.declare_parameter('max_failures', 10).value))
+            max_failures=int(self.declare_parameter('max_failures', 10).value),
+            use_parser_alternatives=bool(
+                self.declare_parameter('use_parser_alternatives', True).value))
         self.subgoal_source = str(self.declare_parameter('subgoal_source', 'oracle').value)
         self.policy_name = str(self.declare_parameter('interaction_policy', 'oracle').value)
         timeout_s = float(self.declare_parameter('service_timeout_s', 10.0).value)

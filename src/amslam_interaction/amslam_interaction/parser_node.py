@@ -1,7 +1,8 @@
 """ROS 2 node serving the subgoal parser and the target object parser.
 
 Service ``/amslam/parse_instruction`` (``amslam_msgs/srv/ParseInstruction``): instruction and
-next instruction in; is-navigation, subgoal type, target, container and their confidences out.
+next instruction in; is-navigation, subgoal type, target, container and their confidences out,
+with the target parser's ranked (target, container) readings (``candidate_*``, best first).
 Empty or non-text input answers ``success=false`` with a message; the node keeps serving.
 
 Parameter ``checkpoint_dir`` (string, default "": the checkpoints shipped with the package).
@@ -54,6 +55,9 @@ class ParserNode(Node):
         response.target_confidence = float(result.target_confidence)
         response.container = result.container
         response.container_confidence = float(result.container_confidence)
+        response.candidate_targets = [c.target for c in result.candidates]
+        response.candidate_containers = [c.container for c in result.candidates]
+        response.candidate_probabilities = [float(c.probability) for c in result.candidates]
         return response
 
 

@@ -6,7 +6,10 @@
   instruction with the one after it (the paper's subgoal parser and target object parser). A
   navigation instruction gives ``GotoLocation`` with the parsed target and container; any other
   gives its subgoal type, whose object the interaction policy takes from the context (the
-  preceding navigation's target, or the held object).
+  preceding navigation's target, or the held object). The target parser's next most probable
+  readings (probability at least ``min_alternative_probability``) go with a navigation subgoal
+  as ``alternatives``, for the execution phase to fall back on when its map has no sign of the
+  first.
 """
 
 from __future__ import annotations
@@ -20,6 +23,7 @@ from amslam_sim.vocabulary import SUBGOAL_TYPES
 
 NAVIGATION = 'GotoLocation'
 NO_CONTAINER = ('', 'None', 'none')
+MIN_ALTERNATIVE_PROBABILITY = 0.05
 
 
 class SubgoalSourceError(RuntimeError):
@@ -41,6 +45,8 @@ class Subgoal:
         object_ids: ORACLE only: the instances the expert planned (target first; for a
             navigation subgoal, the instance its interaction pose is for); empty from the
             parser.
+        alternatives: parser only, navigation: other (target, container) readings of the
+            instruction, most probable first (container '' for none).
     """
 
     index: int
@@ -51,6 +57,7 @@ class Subgoal:
     instruction: str = ''
     source: str = 'oracle'
     object_ids: tuple[str, ...] = ()
+    alternatives: tuple[tuple[str, str], ...] = ()
 
     @property
     def is_navigation(self) -> bool:
@@ -125,8 +132,10 @@ class ParserSubgoalSource(SubgoalSource):
 
     name = 'parser'
 
-    def __init__(self, parse: Callable[[str, str], Any]) -> None:
+    def __init__(self, parse: Callable[[str, str], Any],
+                 min_alternative_probability: float = MIN_ALTERNATIVE_PROBABILITY) -> None:
         self.parse = parse
+        self.min_alternative_probability = min_alternative_probability
 
     def subgoals(self, instructions: Sequence[str]) -> list[Subgoal]:
         texts = [str(t) for t in instructions]
@@ -142,11 +151,23 @@ class ParserSubgoalSource(SubgoalSource):
             out.append(self._subgoal(i, text, reply))
         return out
 
-    @staticmethod
-    def _subgoal(index: int, text: str, reply: Any) -> Subgoal:
+    def _alternatives(self, reply: Any, first: tuple[str, str]) -> tuple[tuple[str, str], ...]:
+        targets = list(getattr(reply, 'candidate_targets', ()))
+        containers = list(getattr(reply, 'candidate_containers', ()))
+        probs = list(getattr(reply, 'candidate_probabilities', ()))
+        out: list[tuple[str, str]] = []
+        for target, container, p in zip(targets, containers, probs, strict=False):
+            pair = (str(target).strip(), _container(str(container)))
+            if (pair[0] and float(p) >= self.min_alternative_probability and pair != first
+                    and pair not in out):
+                out.append(pair)
+        return tuple(out)
+
+    def _subgoal(self, index: int, text: str, reply: Any) -> Subgoal:
         if reply.is_navigation:
-            return Subgoal(index, NAVIGATION, str(reply.target).strip(),
-                           _container(str(reply.container)), '', text, 'parser')
+            first = (str(reply.target).strip(), _container(str(reply.container)))
+            return Subgoal(index, NAVIGATION, *first, '', text, 'parser',
+                           alternatives=self._alternatives(reply, first))
         kind = str(reply.subgoal_type)
         if kind not in SUBGOAL_TYPES:
             raise SubgoalSourceError(f'instruction {index}: the parser gave unknown subgoal type '

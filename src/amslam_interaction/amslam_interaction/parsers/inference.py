@@ -3,6 +3,7 @@
     parser = load_parsers()                      # shipped checkpoints, or load_parsers(dir)
     r = parser.parse('Walk to the counter.', 'Pick up the apple on the counter.')
     r.is_navigation, r.subgoal_type, r.target, r.container   # True GotoLocation Apple CounterTop
+    r.candidates   # the target parser's ranked (target, container) pairs, the prediction first
 """
 
 from __future__ import annotations
@@ -20,6 +21,8 @@ from .model import ParserNet
 from .tokenizer import PAD_ID, Vocabulary, tokenize
 
 NAV_CLASSES: tuple[str, ...] = ('other', NAVIGATION)
+CANDIDATES = 5  # ranked (target, container) pairs in a ParseResult
+CANDIDATE_BEAM = 8  # beam width of the search for them
 
 
 def batch_inputs(vocab: Vocabulary, texts: Sequence[str], next_texts: Sequence[str] | None,
@@ -37,12 +40,26 @@ def batch_inputs(vocab: Vocabulary, texts: Sequence[str], next_texts: Sequence[s
 
 
 @dataclass(frozen=True)
+class TargetCandidate:
+    """One (target, container) reading of a navigation instruction with its model probability
+    ``p(container) p(target | container)``."""
+
+    target: str
+    container: str
+    probability: float
+
+
+@dataclass(frozen=True)
 class ParseResult:
     """What the parsers say about one instruction (and the next one).
 
     Confidences are model probabilities: of the is-navigation decision, of the subgoal type given
     it, of the container, and of the target given the container. Target and container are
     predicted for every instruction; they are meaningful when ``is_navigation``.
+
+    ``candidates``: the most probable (target, container) pairs, best first; the first is
+    ``(target, container)``. The execution phase falls back on the next ones when its map has no
+    sign of the first (a scene-aware choice among readings the language leaves open).
     """
 
     is_navigation: bool
@@ -53,6 +70,7 @@ class ParseResult:
     target_confidence: float
     container: str
     container_confidence: float
+    candidates: tuple[TargetCandidate, ...] = ()
 
     def to_dict(self) -> dict[str, Any]:
         return asdict(self)
@@ -83,6 +101,41 @@ class LoadedParser:
                             for s, (c, p) in enumerate(zip(row_l, row_p, strict=True))])
         return out
 
+    def ranked(self, texts: Sequence[str], next_texts: Sequence[str] | None = None,
+               keep: int = CANDIDATES, beam: int = CANDIDATE_BEAM, batch_size: int = 256
+               ) -> list[list[tuple[list[str], float]]]:
+        """Per input, the ``keep`` most probable label sequences (class names per step) with
+        their joint probabilities, best first (beam search of width ``beam``)."""
+        out: list[list[tuple[list[str], float]]] = []
+        self.model.eval()
+        for start in range(0, len(texts), batch_size):
+            chunk = list(texts[start:start + batch_size])
+            nxt = None
+            if self.uses_next:
+                nxt = list((next_texts or [''] * len(texts))[start:start + batch_size])
+            ids, segs = batch_inputs(self.vocab, chunk, nxt, self.model.config.max_len)
+            labels, probs = self.model.beam_search(ids, segs, beam=beam, keep=keep)
+            for row_l, row_p in zip(labels.tolist(), probs.prod(-1).tolist(), strict=True):
+                out.append([([self.step_names[s][c] for s, c in enumerate(seq)], p)
+                            for seq, p in zip(row_l, row_p, strict=True)])
+        return out
+
+    def candidates(self, texts: Sequence[str], next_texts: Sequence[str] | None = None,
+                   keep: int = CANDIDATES,
+                   best: Sequence[list[tuple[str, float]]] | None = None
+                   ) -> list[tuple[TargetCandidate, ...]]:
+        """Target parser only: ranked (target, container) pairs per input, the :meth:`predict`
+        pair first (``best``, when already computed), the others from a wider beam."""
+        best = self.predict(texts, next_texts) if best is None else best
+        out = []
+        for top, more in zip(best, self.ranked(texts, next_texts, keep), strict=True):
+            (container, p_c), (target, p_t) = top
+            first = TargetCandidate(target, container, p_c * p_t)
+            rest = [TargetCandidate(seq[1], seq[0], p) for seq, p in more
+                    if (seq[1], seq[0]) != (target, container)]
+            out.append((first, *rest)[:keep])
+        return out
+
 
 class InstructionParser:
     """The subgoal parser and the target object parser together."""
@@ -102,14 +155,18 @@ class InstructionParser:
                 raise ValueError(f'next_instruction must be text, not {type(next_instruction)}')
         texts = [p[0] for p in pairs]
         subgoals = self.subgoal.predict(texts)
-        targets = self.target.predict(texts, [p[1] for p in pairs])
+        next_texts = [p[1] for p in pairs]
+        targets = self.target.predict(texts, next_texts)
+        candidates = self.target.candidates(texts, next_texts, best=targets)
         results = []
-        for (nav, sub_type), (container, target) in zip(subgoals, targets, strict=True):
+        for (nav, sub_type), (container, target), ranked in zip(subgoals, targets, candidates,
+                                                                strict=True):
             results.append(ParseResult(
                 is_navigation=nav[0] == NAVIGATION, navigation_confidence=nav[1],
                 subgoal_type=sub_type[0], subgoal_type_confidence=sub_type[1],
                 target=target[0], target_confidence=target[1],
-                container=container[0], container_confidence=container[1]))
+                container=container[0], container_confidence=container[1],
+                candidates=ranked))
         return results
 
 

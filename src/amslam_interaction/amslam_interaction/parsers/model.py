@@ -109,6 +109,19 @@ class ParserNet(nn.Module):
 
         The probability of step s is that of its label given the labels chosen before it.
         """
+        labels, probs = self.beam_search(ids, segments, beam, keep=1)
+        return labels[:, 0], probs[:, 0]
+
+    @torch.no_grad()
+    def beam_search(self, ids: Tensor, segments: Tensor, beam: int = 3, keep: int = 1
+                    ) -> tuple[Tensor, Tensor]:
+        """The ``keep`` most probable label sequences [B, K, S] found by a beam of width ``beam``
+        (at least ``keep``), best first, with each step's conditional probability [B, K, S].
+
+        ``keep`` may exceed the number of distinct sequences only when the last step has fewer
+        classes than asked for; it is clipped to what exists.
+        """
+        beam = max(beam, keep)
         memory, pad = self.encode(ids, segments)
         batch = ids.shape[0]
         # Beams: labels [B, K, s], log-probability [B, K], step probabilities [B, K, s].
@@ -122,14 +135,15 @@ class ParserNet(nn.Module):
             logits = self.decode(mem, msk, labels.reshape(batch * k, s))[s]
             p = logits.softmax(-1).reshape(batch, k, -1)
             total = score[:, :, None] + p.clamp_min(1e-12).log()
-            width = min(beam, total.shape[1] * total.shape[2]) if s < self.n_steps - 1 else 1
+            width = beam if s < self.n_steps - 1 else keep
+            width = min(width, total.shape[1] * total.shape[2])
             score, flat = total.reshape(batch, -1).topk(width, dim=-1)
             parent, label = flat // p.shape[2], flat % p.shape[2]
             take = parent[:, :, None].expand(-1, -1, s)
             labels = torch.cat([labels.gather(1, take), label[:, :, None]], dim=2)
             step_p = p.reshape(batch, -1).gather(1, flat)
             probs = torch.cat([probs.gather(1, take), step_p[:, :, None]], dim=2)
-        return labels[:, 0], probs[:, 0]
+        return labels, probs
 
 
 def count_parameters(model: nn.Module) -> int:
