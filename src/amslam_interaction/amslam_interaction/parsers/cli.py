@@ -36,6 +36,7 @@ from .labels import (
     target_examples,
 )
 from .model import ParserConfig
+from .spatial import floor_plan_object_types
 from .tokenizer import Vocabulary
 from .training import Task, TrainSettings, fit, subgoal_task, target_task
 
@@ -198,6 +199,9 @@ def evaluate(args: argparse.Namespace) -> dict[str, Any]:
     source = {'split': args.split} if args.split else {'data': str(args.data)}
     result: dict[str, Any] = {**source, 'trajectories': len(trajs), 'label_rules': rules.to_dict(),
                               **_rounded(evaluation.evaluate(learned, subs, tgts))}
+    floor_plans = {t['task_id']: t.get('scene', {}).get('floor_plan', '') for t in trajs}
+    result['ranked'] = _rounded(evaluation.ranked_metrics(
+        parser.target, tgts, lambda row: floor_plan_object_types(floor_plans[row.trajectory])))
     if args.by_next_type:
         result['by_next_subgoal_type'] = {
             k: _rounded(v) for k, v in evaluation.by_next_type(learned, tgts).items()}

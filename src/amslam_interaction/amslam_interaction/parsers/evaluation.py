@@ -6,12 +6,12 @@ Subgoal metrics are over every aligned instruction; target metrics over the Goto
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from typing import Any, Protocol
 
 from .baseline import KeywordParser
 from .inference import InstructionParser, LoadedParser
-from .labels import NAVIGATION, SubgoalExample, TargetExample
+from .labels import NAVIGATION, NO_CONTAINER, SubgoalExample, TargetExample
 
 METRIC_KEYS: tuple[str, ...] = (
     'subgoal_nav_accuracy', 'subgoal_type_accuracy', 'target_accuracy', 'container_accuracy',
@@ -106,4 +106,36 @@ def by_next_type(predictor: Predictor, rows: Sequence[TargetExample]
     for kind in kinds:
         part = [r for r in rows if r.next_subgoal_type == kind]
         out[kind] = {**target_metrics(predictor, part), 'n': len(part)}
+    return out
+
+
+ORACLE_SCENE_NOTE = (
+    "ORACLE: the first of the target parser's ranked readings whose target and container types "
+    'the floor plan has (layouts/<plan>-objects.json), else its first: an upper bound for the '
+    "execution phase's choice among readings by what its own map has seen")
+
+
+def ranked_metrics(parser: LoadedParser, rows: Sequence[TargetExample],
+                   scene_types: Callable[[TargetExample], frozenset[str]] | None = None
+                   ) -> dict[str, Any]:
+    """How often the right (target, container) is among the target parser's ranked readings
+    (top 3, top 5), and, with ``scene_types`` (ORACLE: the object types of an example's floor
+    plan), how often the first reading whose types are all in the scene is right."""
+    ranked = parser.candidates([r.text for r in rows], [r.next_text for r in rows])
+    gold = [(r.target, r.container) for r in rows]
+    pairs = [[(c.target, c.container) for c in cands] for cands in ranked]
+    out: dict[str, Any] = {
+        f'target_and_container_top{k}_accuracy': _mean([g in p[:k] for g, p in
+                                                        zip(gold, pairs, strict=True)])
+        for k in (3, 5)}
+    if scene_types is not None:
+        chosen = []
+        for row, readings in zip(rows, pairs, strict=True):
+            types = scene_types(row)
+            present = [p for p in readings
+                       if p[0] in types and (p[1] == NO_CONTAINER or p[1] in types)]
+            chosen.append((present or readings)[0])
+        out['oracle_scene_target_and_container_accuracy'] = _mean(
+            [c == g for c, g in zip(chosen, gold, strict=True)])
+        out['oracle_scene_note'] = ORACLE_SCENE_NOTE
     return out

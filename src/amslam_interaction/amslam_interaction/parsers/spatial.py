@@ -74,6 +74,18 @@ def floor_plan_receptacles(floor_plan: str, directory: str | None = None
     return receptacles_from_ids(list(json.loads(path.read_text())))
 
 
+@lru_cache(maxsize=256)
+def floor_plan_object_types(floor_plan: str, directory: str | None = None) -> frozenset[str]:
+    """ORACLE: every object type of ``layouts/<floor_plan>-objects.json`` (empty when missing)."""
+    try:
+        path = alfred_data.data_dir(directory) / 'layouts' / f'{floor_plan}-objects.json'
+    except alfred_data.AlfredDataError:
+        return frozenset()
+    if not Path(path).is_file():
+        return frozenset()
+    return frozenset(str(t) for t in json.loads(path.read_text()))
+
+
 def standing_on(position: Vec3, floor_y: float, receptacles: tuple[Receptacle, ...]) -> str | None:
     """Type of the receptacle an object at ``position`` stands on (module rule), None for none."""
     x, y, z = position
