@@ -91,20 +91,28 @@ class GraphClient:
             if not wait_for_service(self.executor, client, 30.0):
                 raise GraphError(f'service {client.srv_name} is not available')
 
-    def _call(self, client: Any, request: Any, timeout_s: float) -> Any:
-        try:
-            return call(self.executor, client, request, timeout_s, self.launcher.check)
-        except ServiceTimeoutError as error:
-            raise GraphError(str(error)) from error
+    def _call(self, client: Any, request: Any, timeout_s: float, attempts: int = 1) -> Any:
+        """One service call; ``attempts`` > 1 asks again after a timeout (idempotent services
+        only: a reply can be lost when the server has not yet matched the client's reply reader,
+        which Fast DDS reports as "failed to send response (timeout)" on a loaded host)."""
+        for attempt in range(1, attempts + 1):
+            try:
+                return call(self.executor, client, request, timeout_s, self.launcher.check)
+            except ServiceTimeoutError as error:
+                if attempt == attempts:
+                    raise GraphError(str(error)) from error
+                log(f'{error}; asking again ({attempt + 1}/{attempts})')
+        raise AssertionError('unreachable')
 
     def run(self, request: EpisodeRequest, chosen: Variant) -> dict[str, Any]:
         """One episode: reset the map and the simulator, explore, execute, evaluate."""
         start = time.monotonic()
-        reply = self._call(self.mapping_reset, self._types['Trigger'].Request(), 30.0)
+        reply = self._call(self.mapping_reset, self._types['Trigger'].Request(), 15.0,
+                           attempts=3)
         if not reply.success:
             raise GraphError(f'mapping reset failed: {reply.message}')
         reset = self._call(self.reset, self._types['Reset'].Request(
-            split=request.split, index=request.index, seed=request.seed), 60.0)
+            split=request.split, index=request.index, seed=request.seed), 60.0, attempts=2)
         if not reset.success:
             raise EpisodeInputError(reset.message)
         task = reset.task
@@ -112,7 +120,7 @@ class GraphClient:
                               PHASE_TIMEOUT_S)
         executed = self._call(self.execute, self._types['Execute'].Request(task=task),
                               PHASE_TIMEOUT_S)
-        judged = self._call(self.evaluate, self._types['Evaluate'].Request(), 30.0)
+        judged = self._call(self.evaluate, self._types['Evaluate'].Request(), 30.0, attempts=2)
         return _result(request, chosen, task, explored, executed, judged,
                        time.monotonic() - start)
 
