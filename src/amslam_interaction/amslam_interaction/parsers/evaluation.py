@@ -111,8 +111,8 @@ def by_next_type(predictor: Predictor, rows: Sequence[TargetExample]
 
 ORACLE_SCENE_NOTE = (
     "ORACLE: the first of the target parser's ranked readings whose target and container types "
-    'the floor plan has (layouts/<plan>-objects.json), else its first: an upper bound for the '
-    "execution phase's choice among readings by what its own map has seen")
+    'the floor plan has (layouts/<plan>-objects.json), else its first: what choosing among the '
+    'readings by which types are present can reach with a perfect map')
 
 
 def ranked_metrics(parser: LoadedParser, rows: Sequence[TargetExample],
