@@ -8,7 +8,7 @@
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Iterator, Sequence
 from dataclasses import asdict, dataclass
 from pathlib import Path
 from typing import Any
@@ -84,17 +84,22 @@ class LoadedParser:
         self.model, self.vocab, self.step_names, self.meta = model, vocab, step_names, meta
         self.uses_next = uses_next
 
-    def predict(self, texts: Sequence[str], next_texts: Sequence[str] | None = None,
-                batch_size: int = 256) -> list[list[tuple[str, float]]]:
-        """Per input, (class name, probability) of every decoding step."""
-        out: list[list[tuple[str, float]]] = []
+    def _batches(self, texts: Sequence[str], next_texts: Sequence[str] | None,
+                 batch_size: int) -> Iterator[tuple[torch.Tensor, torch.Tensor]]:
+        """Padded model inputs (ids, segments) of consecutive chunks of the inputs."""
         self.model.eval()
         for start in range(0, len(texts), batch_size):
             chunk = list(texts[start:start + batch_size])
             nxt = None
             if self.uses_next:
                 nxt = list((next_texts or [''] * len(texts))[start:start + batch_size])
-            ids, segs = batch_inputs(self.vocab, chunk, nxt, self.model.config.max_len)
+            yield batch_inputs(self.vocab, chunk, nxt, self.model.config.max_len)
+
+    def predict(self, texts: Sequence[str], next_texts: Sequence[str] | None = None,
+                batch_size: int = 256) -> list[list[tuple[str, float]]]:
+        """Per input, (class name, probability) of every decoding step."""
+        out: list[list[tuple[str, float]]] = []
+        for ids, segs in self._batches(texts, next_texts, batch_size):
             labels, probs = self.model.predict(ids, segs)
             for row_l, row_p in zip(labels.tolist(), probs.tolist(), strict=True):
                 out.append([(self.step_names[s][c], p)
@@ -107,13 +112,7 @@ class LoadedParser:
         """Per input, the ``keep`` most probable label sequences (class names per step) with
         their joint probabilities, best first (beam search of width ``beam``)."""
         out: list[list[tuple[list[str], float]]] = []
-        self.model.eval()
-        for start in range(0, len(texts), batch_size):
-            chunk = list(texts[start:start + batch_size])
-            nxt = None
-            if self.uses_next:
-                nxt = list((next_texts or [''] * len(texts))[start:start + batch_size])
-            ids, segs = batch_inputs(self.vocab, chunk, nxt, self.model.config.max_len)
+        for ids, segs in self._batches(texts, next_texts, batch_size):
             labels, probs = self.model.beam_search(ids, segs, beam=beam, keep=keep)
             for row_l, row_p in zip(labels.tolist(), probs.prod(-1).tolist(), strict=True):
                 out.append([([self.step_names[s][c] for s, c in enumerate(seq)], p)
