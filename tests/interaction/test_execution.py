@@ -465,8 +465,9 @@ PICK_ANY = Subgoal(1, 'PickupObject', source='parser')
 def test_a_reading_the_map_has_no_sign_of_falls_back_on_the_next_observed_one() -> None:
     robot = ObservedRobot({'TVStand'})
     result = phase(robot, {'Bowl': {30: 40}}).run([GOTO_TV_STAND, PICK_ANY])
+    # one plan per reading tried; the observed reading's plan is the one executed
     assert [c[:2] for c in robot.plan_calls] == [
-        ('Bowl', 'Dresser'), ('Vase', 'Shelf'), ('Bowl', 'TVStand'), ('Bowl', 'TVStand')]
+        ('Bowl', 'Dresser'), ('Vase', 'Shelf'), ('Bowl', 'TVStand')]
     assert "the parser's reading Bowl (in TVStand) instead" in result.log[0]
     assert result.subgoals_completed == 2  # the pickup acts on the reading navigated to
     assert robot.actions[0] == 'MoveAhead' and robot.actions[-1] == 'PickupObject'
@@ -475,7 +476,7 @@ def test_a_reading_the_map_has_no_sign_of_falls_back_on_the_next_observed_one() 
 def test_no_fallback_when_the_first_reading_is_observed_or_the_switch_is_off() -> None:
     robot = ObservedRobot({'Dresser', 'TVStand'})
     phase(robot, {'Bowl': {30: 40}}).run([GOTO_TV_STAND])
-    assert [c[:2] for c in robot.plan_calls] == [('Bowl', 'Dresser'), ('Bowl', 'Dresser')]
+    assert [c[:2] for c in robot.plan_calls] == [('Bowl', 'Dresser')]
     robot = ObservedRobot({'TVStand'})
     result = phase(robot, {}, use_parser_alternatives=False).run([GOTO_TV_STAND])
     assert [c[:2] for c in robot.plan_calls] == [('Bowl', 'Dresser')]
@@ -483,4 +484,4 @@ def test_no_fallback_when_the_first_reading_is_observed_or_the_switch_is_off() -
     robot = ObservedRobot(set())
     result = phase(robot, {}).run([GOTO_TV_STAND])
     assert "nor of the parser's 2 other readings" in result.log[0]
-    assert len(robot.plan_calls) == 4  # first, the two alternatives, then the plan itself
+    assert len(robot.plan_calls) == 3  # the first reading and the two alternatives

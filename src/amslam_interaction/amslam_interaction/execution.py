@@ -332,14 +332,15 @@ class ExecutionPhase:
 
     # -- navigation -----------------------------------------------------------------------------
     def _navigate(self, sg: Subgoal) -> bool:
+        first_plan = None
         if self.config.navigation == 'planner':
-            sg = self._observed_reading(sg)
+            sg, first_plan = self._observed_reading(sg)
         self._nav = _NavigationContext(sg.target, sg.container, object_ids=sg.object_ids,
                                        index=sg.index)
         if self.config.navigation == 'expert':
             arrived = self._navigate_expert(sg)
         else:
-            arrived = self._navigate_planner(sg)
+            arrived = self._navigate_planner(sg, first_plan)
         if not self._nav.tries:
             h = self.robot.state().horizon
             search = self.config.navigation == 'planner' and self.config.horizon_strategy == (
@@ -347,24 +348,25 @@ class ExecutionPhase:
             self._nav.tries = backtrack_horizons(h) if search else [h]
         return arrived
 
-    def _observed_reading(self, sg: Subgoal) -> Subgoal:
+    def _observed_reading(self, sg: Subgoal) -> tuple[Subgoal, PlanOutcome | None]:
         """``sg``, or its first alternative reading the map has a sign of when it has none of
-        ``sg``'s target and container (the planner's NOT_OBSERVED)."""
+        ``sg``'s target and container (the planner's NOT_OBSERVED), with the plan already made
+        for the reading returned (None when none was asked for)."""
         if not (self.config.use_parser_alternatives and sg.alternatives and sg.target):
-            return sg
+            return sg, None
         first = self.robot.plan(sg.target, sg.container, self.robot.map_pose(),
                                 tuple(self._blocked))
         if first.success or first.error_code != NOT_OBSERVED:
-            return sg
+            return sg, first
         for target, container in sg.alternatives:
             plan = self.robot.plan(target, container, self.robot.map_pose(), tuple(self._blocked))
             if plan.success or plan.error_code != NOT_OBSERVED:
                 self._note(f'no sign of {sg.target} (in {sg.container or "nothing"}) on the map; '
                            f"the parser's reading {target} (in {container or 'nothing'}) instead")
-                return replace(sg, target=target, container=container)
+                return replace(sg, target=target, container=container), plan
         self._note(f"no sign of {sg.target} nor of the parser's {len(sg.alternatives)} other "
                    'readings on the map')
-        return sg
+        return sg, first
 
     def _navigate_expert(self, sg: Subgoal) -> bool:
         cfg = self.config
@@ -388,14 +390,16 @@ class ExecutionPhase:
         self._note(f'ORACLE expert navigation: {len(route.actions)} actions, horizon {h}')
         return True
 
-    def _navigate_planner(self, sg: Subgoal) -> bool:
+    def _navigate_planner(self, sg: Subgoal, first_plan: PlanOutcome | None = None) -> bool:
+        """Plan, move (re-planning around failed moves), then decide the horizon; ``first_plan``:
+        the plan from here already made for ``sg`` (used as the first attempt's)."""
         if not sg.target:
             self._note('no target object to navigate to')
             return False
         waypoint: WaypointInfo | None = None
         for attempt in range(self.config.max_replans + 1):
-            plan = self.robot.plan(sg.target, sg.container, self.robot.map_pose(),
-                                   tuple(self._blocked))
+            plan = first_plan if attempt == 0 and first_plan is not None else self.robot.plan(
+                sg.target, sg.container, self.robot.map_pose(), tuple(self._blocked))
             if not plan.success:
                 self._note(f'plan failed: {plan.error_code}: {plan.message}')
                 return False
