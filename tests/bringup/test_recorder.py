@@ -16,7 +16,7 @@ from amslam_bringup.recorder import (
     draw_map,
     title_lines,
 )
-from amslam_sim.vocabulary import MAP_CHANNELS
+from amslam_common.vocabulary import MAP_CHANNELS
 
 FRIDGE = list(MAP_CHANNELS).index('Fridge')
 

@@ -2,6 +2,7 @@
 
 import pytest
 
+from amslam_common.map_frame import START_POSE, step_pose
 from amslam_exploration.augmentation import (
     SHORT_NAMES,
     ActionAugmenter,
@@ -11,7 +12,6 @@ from amslam_exploration.augmentation import (
     policy_mask,
     zigzag,
 )
-from amslam_mapping.map_frame import START_POSE, step_pose
 
 PAPER_LINE1 = 'Move, Right, Move, Right, Right, Right, Right, Move, Left'
 PAPER_LINE2 = ('Down, Up, Up, Move, Down, Down, Right, Up, Up, Move, Down, Down, Right, Up, Up, '

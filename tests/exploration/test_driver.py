@@ -3,6 +3,8 @@
 import numpy as np
 import pytest
 
+from amslam_common.map_frame import START_POSE, step_pose
+from amslam_common.vocabulary import NAVIGABLE_CHANNEL
 from amslam_exploration.augmentation import action_names, augment
 from amslam_exploration.budget import ExplorationBudget
 from amslam_exploration.coverage import CoverageTracker, coverage, coverage_efficiency
@@ -15,10 +17,8 @@ from amslam_exploration.policy import (
 )
 from amslam_exploration.random_exploration import RandomExplorationPolicy, navigable_boundary
 from amslam_mapping.explored_area import ExploredArea
-from amslam_mapping.map_frame import START_POSE, step_pose
 from amslam_mapping.neural_slam import SemanticMap
 from amslam_mapping.spatial_transformer import egocentric_integer
-from amslam_sim.vocabulary import NAVIGABLE_CHANNEL
 
 
 class GridWorld:

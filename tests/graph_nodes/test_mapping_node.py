@@ -10,6 +10,7 @@ from typing import Any
 import numpy as np
 import pytest
 
+from amslam_sim.scenes import procedural
 from tests.graph_nodes.peer import Peer, alive_or_log, node_process, services_up, wait_for
 
 pytestmark = pytest.mark.graph
@@ -45,7 +46,7 @@ class FrameSource:
         return self.Time(sec=next(_SECONDS), nanosec=0)
 
     def reset(self, rgb: Any = None) -> Any:
-        self.sim.reset_layout('kitchen', 0)
+        procedural.start_layout(self.sim, 'kitchen', 0)
         table = self.table()
         msg = self.InstanceTable(ids=list(table), object_ids=[v[0] for v in table.values()],
                                  object_types=[v[1] for v in table.values()])
@@ -114,9 +115,9 @@ def _with_stamp(records: list[Any], stamp: Any) -> Any:
 def test_frames_to_maps_match_the_pipeline_in_process(graph) -> None:
     from std_srvs.srv import Trigger
 
+    from amslam_common.map_frame import WorldPose, world_to_map
     from amslam_mapping.detector import OracleDetector
     from amslam_mapping.local_predictor import OracleLocalPredictor
-    from amslam_mapping.map_frame import WorldPose, world_to_map
     from amslam_mapping.map_messages import explored_from_msg, semantic_map_from_msg
     from amslam_mapping.observations import Frame
     from amslam_mapping.pipeline import MappingPipeline
@@ -142,7 +143,7 @@ def test_frames_to_maps_match_the_pipeline_in_process(graph) -> None:
     # the same frames through the pipeline in this process
     table = src.table()
     ref = MappingPipeline(OracleLocalPredictor(table, fill_blind_rows=1), OracleDetector(table))
-    src.sim.reset_layout('kitchen', 0)
+    procedural.start_layout(src.sim, 'kitchen', 0)
     start = WorldPose(states[0].x, states[0].y, states[0].rotation)
     compared = 0
     for state, step in zip(states, [None, *plan], strict=True):

@@ -140,7 +140,7 @@ def test_blocked_moves_are_avoided(planner) -> None:
 
 def moves_from(start: tuple[int, int, int], actions: list[str]) -> list[tuple[int, int, int]]:
     """The states from which each MoveAhead of ``actions`` was taken."""
-    from amslam_mapping.map_frame import forward_vector
+    from amslam_common.map_frame import forward_vector
 
     (row, col, rot), out = start, []
     for action in actions:

@@ -8,6 +8,7 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 import pytest
 
+from amslam_common.map_frame import MapPose, WorldPose, world_to_map
 from amslam_interaction.execution import (
     ExecutionConfig,
     ExecutionPhase,
@@ -22,7 +23,6 @@ from amslam_interaction.execution import (
 )
 from amslam_interaction.interaction_policy import MaskSource, OracleInteractionPolicy
 from amslam_interaction.subgoal_source import Subgoal
-from amslam_mapping.map_frame import MapPose, WorldPose, world_to_map
 from amslam_mapping.observations import Detection
 from amslam_planning.horizon_search import random_horizon
 

@@ -11,7 +11,7 @@ import pytest
 
 from amslam_interaction.parsers import checkpoint, cli, data, labels, load_parsers
 from amslam_interaction.parsers.evaluation import METRIC_KEYS, LearnedPredictor, evaluate
-from amslam_sim import alfred_data
+from amslam_sim.alfred import data as alfred_data
 
 SHIPPED = checkpoint.DEFAULT_DIR
 NAMES = (checkpoint.SUBGOAL_NAME, checkpoint.TARGET_NAME)

@@ -11,7 +11,7 @@ import pytest
 
 from amslam_interaction.parsers import data, labels
 from amslam_interaction.parsers.tokenizer import OBJECT_NAMES, camel_words
-from amslam_sim import alfred_data
+from amslam_sim.alfred import data as alfred_data
 
 needs_data = pytest.mark.skipif(not alfred_data.has_data(), reason='ALFRED data directory missing')
 

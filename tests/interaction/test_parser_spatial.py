@@ -6,7 +6,7 @@ import pytest
 
 from amslam_interaction.parsers import labels, spatial
 from amslam_interaction.parsers.spatial import Receptacle, standing_on
-from amslam_sim import alfred_data
+from amslam_sim.alfred import data as alfred_data
 
 needs_data = pytest.mark.skipif(not alfred_data.has_data(), reason='ALFRED data directory missing')
 N = labels.NO_CONTAINER

@@ -3,8 +3,8 @@
 import numpy as np
 import pytest
 
+from amslam_common.map_frame import START_POSE, step_pose
 from amslam_mapping.explored_area import ExploredArea
-from amslam_mapping.map_frame import START_POSE, step_pose
 
 ACTIONS = ['MoveAhead', 'RotateRight', 'MoveAhead']
 

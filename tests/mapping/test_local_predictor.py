@@ -10,10 +10,10 @@ import math
 import numpy as np
 import pytest
 
+from amslam_common.vocabulary import NAVIGABLE_CHANNEL, map_channel
 from amslam_mapping.camera import CameraModel
 from amslam_mapping.local_predictor import LocalPredictor, OracleLocalPredictor
 from amslam_mapping.observations import Frame
-from amslam_sim.vocabulary import NAVIGABLE_CHANNEL, map_channel
 
 N = 300
 EYE = 1.5
@@ -235,10 +235,11 @@ def reference_patch(frames_: list[Frame], table: dict[int, str], fill: int,
 def test_vectorised_counts_equal_the_plain_reference_on_simulator_frames() -> None:
     """The fast path (memoised rays, id -> channel table, kept counts while the instance table
     does not change) gives exactly the plain computation's patches."""
+    from amslam_sim.scenes import procedural
     from amslam_sim.simulator import SimConfig, Simulator
 
     sim = Simulator(SimConfig(width=60, height=60))
-    sim.reset_layout('kitchen', 0)
+    procedural.start_layout(sim, 'kitchen', 0)
     table = {i: v.object_type for i, v in sim.instance_table().items()}
     shots = []
     for action in ('LookDown', 'RotateRight', 'MoveAhead', 'LookUp', 'LookUp'):

@@ -4,7 +4,7 @@ import itertools
 
 import pytest
 
-from amslam_mapping.map_frame import (
+from amslam_common.map_frame import (
     START_POSE,
     MapPose,
     WorldPose,

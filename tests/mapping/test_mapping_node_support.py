@@ -6,9 +6,10 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from amslam_common.map_frame import MapPose
+from amslam_common.vocabulary import NAVIGABLE_CHANNEL
 from amslam_mapping.explored_area import ExploredArea
 from amslam_mapping.local_predictor import LocalPredictor, OracleLocalPredictor
-from amslam_mapping.map_frame import MapPose
 from amslam_mapping.neural_slam import SemanticMap
 from amslam_mapping.observations import Frame
 from amslam_mapping.occupancy import (
@@ -22,7 +23,6 @@ from amslam_mapping.occupancy import (
 from amslam_mapping.pipeline import MappingPipeline
 from amslam_mapping.small_objects import ObjectObservation, SmallObjectStore
 from amslam_mapping.stamp_grouping import StampGrouper, stamp_key
-from amslam_sim.vocabulary import NAVIGABLE_CHANNEL
 
 # ----------------------------------------------------------------------------- stamp grouping
 
@@ -206,8 +206,8 @@ def test_stamped_history_latest() -> None:
 
 
 def test_episode_start_rule() -> None:
-    from amslam_mapping.episode_start import EpisodeStart, NoEpisodeStartError
-    from amslam_mapping.map_frame import WorldPose
+    from amslam_common.episode_start import EpisodeStart, NoEpisodeStartError
+    from amslam_common.map_frame import WorldPose
 
     ep = EpisodeStart()
     with pytest.raises(NoEpisodeStartError):
@@ -225,10 +225,11 @@ def test_episode_start_rule() -> None:
 
 
 def test_oracle_fill_blind_rows_on_simulator_frames() -> None:
+    from amslam_sim.scenes import procedural
     from amslam_sim.simulator import Simulator
 
     sim = Simulator()
-    sim.reset_layout('kitchen', 3)
+    procedural.start_layout(sim, 'kitchen', 3)
     table = {k: (v.object_id, v.object_type) for k, v in sim.instance_table().items()}
     frames = []
     for action in ('LookDown', 'LookUp', 'LookUp'):       # the zigzag's 45, 30, 15

@@ -3,9 +3,9 @@
 import numpy as np
 import pytest
 
+from amslam_common.vocabulary import LARGE_TYPES, NAVIGABLE_CHANNEL, map_channel
 from amslam_mapping.errors import NotObservedError, UnknownClassError
 from amslam_mapping.neural_slam import SemanticMap, postprocess_navigable
-from amslam_sim.vocabulary import LARGE_TYPES, NAVIGABLE_CHANNEL, map_channel
 
 
 def grid_from(text):

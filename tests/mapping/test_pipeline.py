@@ -3,13 +3,13 @@
 import numpy as np
 import pytest
 
+from amslam_common.map_frame import WorldPose
+from amslam_common.vocabulary import NAVIGABLE_CHANNEL
 from amslam_mapping.detector import Detector
 from amslam_mapping.frame_grouping import PoseFrameGrouper
 from amslam_mapping.local_predictor import LocalPredictor
-from amslam_mapping.map_frame import WorldPose
 from amslam_mapping.observations import Detection, Frame
 from amslam_mapping.pipeline import MappingPipeline
-from amslam_sim.vocabulary import NAVIGABLE_CHANNEL
 
 
 class CountingPredictor(LocalPredictor):

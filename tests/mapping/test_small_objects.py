@@ -2,8 +2,8 @@
 
 import numpy as np
 
+from amslam_common.map_frame import WorldPose
 from amslam_mapping.detector import OracleDetector
-from amslam_mapping.map_frame import WorldPose
 from amslam_mapping.observations import Detection, Frame
 from amslam_mapping.small_objects import SmallObjectStore
 

@@ -3,14 +3,14 @@
 import numpy as np
 import pytest
 
-from amslam_mapping.map_frame import step_pose
+from amslam_common.map_frame import step_pose
+from amslam_common.vocabulary import NAVIGABLE_CHANNEL, map_channel
 from amslam_mapping.neural_slam import SemanticMap
 from amslam_mapping.observations import Detection
 from amslam_mapping.small_objects import SmallObjectStore
 from amslam_planning.errors import NoPathError, NotObservedError
 from amslam_planning.online_planner import OnlinePlanner, free_cells
 from amslam_planning.waypoints import WaypointGenerator
-from amslam_sim.vocabulary import NAVIGABLE_CHANNEL, map_channel
 
 
 def make(store=None):

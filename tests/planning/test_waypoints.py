@@ -3,6 +3,7 @@
 import numpy as np
 import pytest
 
+from amslam_common.vocabulary import NAVIGABLE_CHANNEL, map_channel
 from amslam_mapping.neural_slam import SemanticMap
 from amslam_mapping.observations import Detection
 from amslam_mapping.small_objects import SmallObjectStore
@@ -14,7 +15,6 @@ from amslam_planning.waypoints import (
     known_type_set,
     view_angle_deg,
 )
-from amslam_sim.vocabulary import NAVIGABLE_CHANNEL, map_channel
 
 AGENT = (18, 18, 0)
 

@@ -10,6 +10,6 @@ import pytest
 @pytest.fixture(scope='module')
 def provider() -> Any:
     """The ALFRED replica provider over the configured data directory."""
-    from amslam_sim import alfred_replica
+    from amslam_sim.alfred import replica as alfred_replica
 
     return alfred_replica.provider()

@@ -4,10 +4,10 @@ from __future__ import annotations
 
 import numpy as np
 
-from amslam_sim.geometry import Box
-from amslam_sim.scene import Pose, Scene
-from amslam_sim.scene_builder import SceneBuilder
 from amslam_sim.simulator import SimConfig, Simulator
+from amslam_sim.world.geometry import Box
+from amslam_sim.world.scene import Pose, Scene
+from amslam_sim.world.scene_builder import SceneBuilder
 
 
 def room(nx: int = 16, ny: int = 16, height: float = 2.6,

@@ -9,7 +9,7 @@ from pathlib import Path
 
 import pytest
 
-from amslam_sim import alfred_data
+from amslam_sim.alfred import data as alfred_data
 
 pytestmark = [
     pytest.mark.data,
@@ -68,9 +68,9 @@ def download(tmp_path: Path) -> tuple[Path, list[dict]]:
 
 
 def test_convert_builds_the_compact_format(download, tmp_path):
-    from amslam_sim.alfred_convert import convert
-    from amslam_sim.alfred_replica import AlfredReplicaProvider
-    from amslam_sim.alfred_rules import tables
+    from amslam_sim.alfred.convert import convert
+    from amslam_sim.alfred.replica import AlfredReplicaProvider
+    from amslam_sim.alfred.rules import tables
 
     root, picked = download
     out = tmp_path / 'compact'
@@ -91,7 +91,7 @@ def test_convert_builds_the_compact_format(download, tmp_path):
 
 
 def test_convert_cli_and_its_errors(download, tmp_path, capsys):
-    from amslam_sim.alfred_convert import main
+    from amslam_sim.alfred.convert import main
 
     root, _ = download
     assert main(['--alfred-root', str(tmp_path / 'missing'), '--out', str(tmp_path / 'x')]) == 2

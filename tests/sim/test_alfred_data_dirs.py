@@ -9,7 +9,8 @@ from pathlib import Path
 
 import pytest
 
-from amslam_sim import alfred_data, benchmark
+from amslam_sim.alfred import data as alfred_data
+from amslam_sim.benchmark import registry as benchmark
 
 pytestmark = [
     pytest.mark.data,
@@ -35,7 +36,7 @@ def _mini_data_dir(tmp: Path, name: str = 'mini', n: int = 2) -> tuple[Path, lis
 
 
 def test_an_extra_file_loads_as_split_alfred_name(tmp_path):
-    from amslam_sim.alfred_replica import AlfredReplicaProvider
+    from amslam_sim.alfred.replica import AlfredReplicaProvider
 
     root, trajs = _mini_data_dir(tmp_path)
     provider = AlfredReplicaProvider(str(root))
@@ -50,7 +51,7 @@ def test_an_extra_file_loads_as_split_alfred_name(tmp_path):
 
 
 def test_the_data_directory_is_a_setting(tmp_path, monkeypatch):
-    from amslam_sim.alfred_replica import AlfredReplicaProvider
+    from amslam_sim.alfred.replica import AlfredReplicaProvider
 
     root, _ = _mini_data_dir(tmp_path, 'other')
     monkeypatch.setenv(alfred_data.ENV_VAR, str(root))
@@ -61,7 +62,7 @@ def test_the_data_directory_is_a_setting(tmp_path, monkeypatch):
 
 
 def test_missing_data_directory_is_a_clear_error(tmp_path, monkeypatch):
-    from amslam_sim.alfred_replica import AlfredReplicaProvider, AlfredUnavailableError
+    from amslam_sim.alfred.replica import AlfredReplicaProvider, AlfredUnavailableError
     from amslam_sim.errors import SimError
 
     missing = tmp_path / 'nowhere'
@@ -76,7 +77,7 @@ def test_missing_data_directory_is_a_clear_error(tmp_path, monkeypatch):
 
 
 def test_unknown_split_is_a_clear_error(tmp_path):
-    from amslam_sim.alfred_replica import AlfredReplicaProvider, AlfredUnavailableError
+    from amslam_sim.alfred.replica import AlfredReplicaProvider, AlfredUnavailableError
 
     root, _ = _mini_data_dir(tmp_path)
     with pytest.raises(AlfredUnavailableError, match=r'alfred_nope.*alfred_mini'):

@@ -10,8 +10,8 @@ from __future__ import annotations
 
 import pytest
 
-from amslam_sim import alfred_data
-from amslam_sim.goals import goal_conditions
+from amslam_sim.alfred import data as alfred_data
+from amslam_sim.benchmark.goals import goal_conditions
 
 pytestmark = [
     pytest.mark.data,
@@ -33,8 +33,8 @@ CASES = {
 @pytest.fixture(scope='module')
 def replays():
     """task type -> (trajectory, simulator after the replay, met, total, met at start)."""
-    from amslam_sim import alfred_replica
-    from amslam_sim.alfred_replay import replay
+    from amslam_sim.alfred import replica as alfred_replica
+    from amslam_sim.alfred.replay import replay
     from amslam_sim.simulator import Simulator
 
     provider = alfred_replica.provider()

@@ -6,7 +6,7 @@ import json
 
 import pytest
 
-from amslam_sim import alfred_data
+from amslam_sim.alfred import data as alfred_data
 
 pytestmark = [
     pytest.mark.data,
@@ -16,7 +16,7 @@ pytestmark = [
 
 
 def test_replay_success_on_a_fixed_sample():
-    from amslam_sim.alfred_replay import run
+    from amslam_sim.alfred.replay import run
 
     seen = run('alfred_valid_seen', sample=40, quiet=True)
     unseen = run('alfred_dev_unseen', sample=20, quiet=True)
@@ -31,7 +31,7 @@ def test_replay_success_on_a_fixed_sample():
 
 
 def test_replay_cli_prints_json_and_a_progress_bar(capsys):
-    from amslam_sim.alfred_replay import main
+    from amslam_sim.alfred.replay import main
 
     assert main(['--split', 'alfred_valid_seen', '--limit', '3']) == 0
     captured = capsys.readouterr()
@@ -42,7 +42,7 @@ def test_replay_cli_prints_json_and_a_progress_bar(capsys):
 
 
 def test_sample_and_limit_select_deterministically():
-    from amslam_sim.alfred_replay import select
+    from amslam_sim.alfred.replay import select
 
     assert select(10, 3, None) == [0, 1, 2]
     assert select(100, None, 4) == [0, 25, 50, 75]

@@ -8,10 +8,10 @@ import math
 import numpy as np
 import pytest
 
-from amslam_sim import navigation
-from amslam_sim.alfred_coords import object_type, thor_position
-from amslam_sim.alfred_rects import cells_under
-from amslam_sim.geometry import GRID_M
+from amslam_sim.alfred.coords import object_type, thor_position
+from amslam_sim.alfred.rects import cells_under
+from amslam_sim.world import navigation
+from amslam_sim.world.geometry import GRID_M
 from tests.support.alfred import NEEDS_ALFRED
 
 pytestmark = NEEDS_ALFRED
@@ -158,8 +158,8 @@ def test_toggles_dirt_and_open_boxes_are_applied(provider):
 
 
 def test_replica_rules_come_from_constants(provider):
-    from amslam_sim.alfred_rules import tables
-    from amslam_sim.catalogue import KINDS
+    from amslam_common.objects import KINDS
+    from amslam_sim.alfred.rules import tables
 
     t = tables(provider.data_directory)
     for name in t.openable:

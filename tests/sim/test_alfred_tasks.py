@@ -4,8 +4,9 @@ from __future__ import annotations
 
 import pytest
 
-from amslam_sim import alfred_data, benchmark
-from amslam_sim.alfred_coords import object_type
+from amslam_sim.alfred import data as alfred_data
+from amslam_sim.alfred.coords import object_type
+from amslam_sim.benchmark import registry as benchmark
 from tests.support.alfred import NEEDS_ALFRED
 
 pytestmark = NEEDS_ALFRED

@@ -10,11 +10,11 @@ import numpy as np
 import pytest
 from simtest_helpers import cells, room
 
-from amslam_sim import benchmark
-from amslam_sim.dataset import main
-from amslam_sim.gt_semantic_map import map_to_world_cells, semantic_map, world_to_map_cell
-from amslam_sim.scene import Pose
-from amslam_sim.vocabulary import MAP_CHANNELS, NAVIGABLE_CHANNEL, map_channel
+from amslam_common.vocabulary import MAP_CHANNELS, NAVIGABLE_CHANNEL, map_channel
+from amslam_sim.benchmark import registry as benchmark
+from amslam_sim.render.gt_semantic_map import map_to_world_cells, semantic_map, world_to_map_cell
+from amslam_sim.tools.export_dataset import main
+from amslam_sim.world.scene import Pose
 
 
 @pytest.fixture(scope='module')
@@ -92,7 +92,7 @@ def test_map_cells_round_trip_and_agree_with_the_mapping_frame(rot: int) -> None
     assert (wi[18, 18], wj[18, 18]) == (7, -3)
     for row, col in ((0, 0), (5, 30), (36, 2), (18, 18)):
         assert world_to_map_cell(start, int(wi[row, col]), int(wj[row, col])) == (row, col)
-    mf = pytest.importorskip('amslam_mapping.map_frame')
+    mf = pytest.importorskip('amslam_common.map_frame')
     for row, col in ((0, 0), (5, 30), (36, 2)):
         pose = mf.world_to_map((wi[row, col] * 0.25, wj[row, col] * 0.25, rot),
                                (start.i * 0.25, start.j * 0.25, rot))

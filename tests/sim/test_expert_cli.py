@@ -1,4 +1,5 @@
-"""``python -m amslam_sim.expert``: JSON with solved / total on stdout, a progress bar on stderr."""
+"""``python -m amslam_sim.tools.expert``: JSON with solved / total on stdout, a progress bar on
+stderr."""
 
 from __future__ import annotations
 
@@ -9,7 +10,7 @@ import sys
 
 def test_expert_cli_runs_the_expert_from_the_start_state() -> None:
     for mode in ('replan', 'replay'):
-        out = subprocess.run([sys.executable, '-m', 'amslam_sim.expert', '--split',
+        out = subprocess.run([sys.executable, '-m', 'amslam_sim.tools.expert', '--split',
                               'test_unseen', '--tasks', '3', '--mode', mode],
                              capture_output=True, text=True, check=True, timeout=300)
         result = json.loads(out.stdout)

@@ -8,18 +8,18 @@ from collections import deque
 import numpy as np
 import pytest
 
-from amslam_sim import benchmark
-from amslam_sim.expert import (
+from amslam_sim.actions.interaction_pose import HORIZONS, _frustum_mask, in_frustum
+from amslam_sim.actions.pathfinding import distances, horizon_actions
+from amslam_sim.benchmark import registry as benchmark
+from amslam_sim.expert.demonstrations import (
     distance_field,
     first_primitive,
     navigation_to_subgoal,
     subgoal_source,
 )
-from amslam_sim.geometry import heading
-from amslam_sim.interaction_pose import HORIZONS, _frustum_mask, in_frustum
-from amslam_sim.pathfinding import distances, horizon_actions
-from amslam_sim.scene import SceneObject
 from amslam_sim.simulator import Simulator
+from amslam_sim.world.geometry import heading
+from amslam_sim.world.scene import SceneObject
 
 
 def brute_force(grid: np.ndarray, start: tuple[int, int, int]) -> np.ndarray:
@@ -84,7 +84,7 @@ def test_horizon_actions() -> None:
 
 def test_vectorised_frustum_matches_the_scalar_test() -> None:
     rng = np.random.default_rng(3)
-    from amslam_sim.geometry import Box
+    from amslam_sim.world.geometry import Box
 
     for _ in range(20):
         lo = rng.uniform(-1, 3, 3)

@@ -6,16 +6,16 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from amslam_sim import procedural
-from amslam_sim.benchmark import TaskSpec
-from amslam_sim.expert import Demonstration, replay, run_plan, sim_config_for_expert
-from amslam_sim.interaction import in_sweep
-from amslam_sim.scene import Scene
+from amslam_common.vocabulary import TASK_TYPES
+from amslam_sim.actions.interaction import in_sweep
+from amslam_sim.benchmark.registry import TaskSpec
+from amslam_sim.expert.demonstrations import Demonstration, replay, run_plan, sim_config_for_expert
+from amslam_sim.scenes import procedural
+from amslam_sim.scenes.splits import ROOM_TYPES, SPLITS
 from amslam_sim.simulator import Simulator
-from amslam_sim.splits import ROOM_TYPES, SPLITS
-from amslam_sim.task_sampling import TaskDraft, sample
-from amslam_sim.tasks import ROOM_TASK_TYPES, apply_changes
-from amslam_sim.vocabulary import TASK_TYPES
+from amslam_sim.tasks.provider import ROOM_TASK_TYPES, apply_changes
+from amslam_sim.tasks.sampling import TaskDraft, sample
+from amslam_sim.world.scene import Scene
 
 SPLIT_NAMES = tuple(SPLITS)
 SLICED_TYPES = ('pick_and_place_simple', 'pick_two_obj_and_place',

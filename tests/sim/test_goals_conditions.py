@@ -5,9 +5,9 @@ from __future__ import annotations
 import pytest
 from simtest_helpers import cells, room
 
-from amslam_sim.benchmark import PddlParams
-from amslam_sim.goals import GoalStatus, containers, goal_conditions, matches, target_type
-from amslam_sim.scene import Pose, Scene, SceneObject
+from amslam_sim.benchmark.goals import GoalStatus, containers, goal_conditions, matches, target_type
+from amslam_sim.benchmark.registry import PddlParams
+from amslam_sim.world.scene import Pose, Scene, SceneObject
 
 
 def world() -> tuple[Scene, dict[str, SceneObject]]:

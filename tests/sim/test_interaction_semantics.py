@@ -7,8 +7,8 @@ import numpy as np
 import pytest
 from simtest_helpers import cells, mask_of, room, start
 
-from amslam_sim.scene import Pose
-from amslam_sim.shapes import DRAWER_SLIDE_M
+from amslam_sim.world.scene import Pose
+from amslam_sim.world.shapes import DRAWER_SLIDE_M
 
 
 def kitchen():

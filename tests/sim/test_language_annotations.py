@@ -6,8 +6,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from amslam_sim import benchmark
-from amslam_sim.language import (
+from amslam_sim.benchmark import registry as benchmark
+from amslam_sim.language.annotations import (
     GOALS,
     UNSEEN_ONLY_PHRASES,
     add_noise,
@@ -15,9 +15,9 @@ from amslam_sim.language import (
     contains_phrase,
     unseen_only_phrases_in,
 )
-from amslam_sim.lexicon import NAMES, SLICE_NAMES, names, plural
-from amslam_sim.scene import Pose
-from amslam_sim.spatial_hints import bearing, route
+from amslam_sim.language.lexicon import NAMES, SLICE_NAMES, names, plural
+from amslam_sim.language.spatial_hints import bearing, route
+from amslam_sim.world.scene import Pose
 
 
 @pytest.fixture(scope='module')
@@ -30,7 +30,7 @@ def generated() -> list:
 
 
 def _all_bank_texts() -> list[tuple[str, bool]]:
-    import amslam_sim.language as lang
+    import amslam_sim.language.annotations as lang
 
     texts: list[tuple[str, bool]] = []
     for value in vars(lang).values():
@@ -133,7 +133,7 @@ def test_navigation_instructions_carry_spatial_hints(generated) -> None:
 
 
 def test_goal_banks_cover_every_task_type() -> None:
-    from amslam_sim.vocabulary import TASK_TYPES
+    from amslam_common.vocabulary import TASK_TYPES
 
     assert set(GOALS) == set(TASK_TYPES)
 

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import pytest
 
-from amslam_sim.metrics import EpisodeScore, coverage_efficiency, path_weighted, summarise
+from amslam_sim.benchmark.metrics import EpisodeScore, coverage_efficiency, path_weighted, summarise
 
 
 def ep(success: bool, met: int, total: int, expert: int, agent: int, coverage: int = 0,

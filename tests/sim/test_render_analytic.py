@@ -8,11 +8,11 @@ import numpy as np
 import pytest
 from simtest_helpers import room
 
-from amslam_sim.catalogue import colour
-from amslam_sim.drawlist import pack
-from amslam_sim.geometry import Box
-from amslam_sim.render import SHADE, CameraConfig, CameraPose, Renderer
-from amslam_sim.scene import Pose
+from amslam_sim.render.drawlist import pack
+from amslam_sim.render.renderer import SHADE, CameraConfig, CameraPose, Renderer
+from amslam_sim.world.catalogue import colour
+from amslam_sim.world.geometry import Box
+from amslam_sim.world.scene import Pose
 
 EYE = 1.5
 

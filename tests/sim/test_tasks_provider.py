@@ -11,12 +11,12 @@ from dataclasses import asdict
 
 import pytest
 
-from amslam_sim import benchmark
-from amslam_sim.benchmark import TaskIndexError, UnknownBenchmarkSplitError
-from amslam_sim.goals import goal_conditions
-from amslam_sim.splits import ROOM_TYPES, SPLITS
-from amslam_sim.tasks import TASKS_PER_SCENE, ProceduralTasks, scene_of, size
-from amslam_sim.vocabulary import TASK_TYPES
+from amslam_common.vocabulary import TASK_TYPES
+from amslam_sim.benchmark import registry as benchmark
+from amslam_sim.benchmark.goals import goal_conditions
+from amslam_sim.benchmark.registry import TaskIndexError, UnknownBenchmarkSplitError
+from amslam_sim.scenes.splits import ROOM_TYPES, SPLITS
+from amslam_sim.tasks.provider import TASKS_PER_SCENE, ProceduralTasks, scene_of, size
 
 SPLIT_NAMES = ('train', 'valid_seen', 'valid_unseen', 'test_unseen')
 
@@ -98,7 +98,7 @@ def test_sampling_is_deterministic_and_seeded() -> None:
 
 def test_sampling_is_deterministic_across_processes() -> None:
     code = ('import hashlib, json; from dataclasses import asdict; '
-            'from amslam_sim import benchmark; '
+            'from amslam_sim.benchmark import registry as benchmark; '
             't = benchmark.episode("valid_seen", 7, 3).task; '
             'print(hashlib.sha256(json.dumps(asdict(t), sort_keys=True).encode()).hexdigest())')
     out = subprocess.run([sys.executable, '-c', code], capture_output=True, text=True,

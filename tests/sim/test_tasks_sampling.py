@@ -6,13 +6,13 @@ import numpy as np
 import pytest
 from simtest_helpers import cells, room
 
-from amslam_sim import procedural
-from amslam_sim.catalogue import accepts
-from amslam_sim.goals import goal_conditions
-from amslam_sim.scene import Pose
-from amslam_sim.task_sampling import NOT_A_PARENT, Visibility, fits, piece_size, sample
-from amslam_sim.tasks import ROOM_TASK_TYPES
-from amslam_sim.vocabulary import TASK_TYPES
+from amslam_common.vocabulary import TASK_TYPES
+from amslam_sim.benchmark.goals import goal_conditions
+from amslam_sim.scenes import procedural
+from amslam_sim.tasks.provider import ROOM_TASK_TYPES
+from amslam_sim.tasks.sampling import NOT_A_PARENT, Visibility, fits, piece_size, sample
+from amslam_sim.world.catalogue import accepts
+from amslam_sim.world.scene import Pose
 
 
 @pytest.fixture(scope='module')

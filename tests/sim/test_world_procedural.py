@@ -7,14 +7,15 @@ from functools import cache
 import numpy as np
 import pytest
 
-from amslam_sim import navigation, procedural
-from amslam_sim.catalogue import SMALL_TYPES
-from amslam_sim.drawlist import is_hidden, pack
-from amslam_sim.reachability import interaction_poses
-from amslam_sim.render import CameraConfig, Renderer
+from amslam_common.objects import SMALL_TYPES
+from amslam_common.vocabulary import LARGE_TYPES, map_type
+from amslam_sim.actions.reachability import interaction_poses
+from amslam_sim.render.drawlist import is_hidden, pack
+from amslam_sim.render.renderer import CameraConfig, Renderer
+from amslam_sim.scenes import procedural
+from amslam_sim.scenes.splits import LAYOUT_SPACE, ROOM_TYPES, SPLITS, layout_key
 from amslam_sim.simulator import SimConfig, Simulator
-from amslam_sim.splits import LAYOUT_SPACE, ROOM_TYPES, SPLITS, layout_key
-from amslam_sim.vocabulary import LARGE_TYPES, map_type
+from amslam_sim.world import navigation
 
 REQUIRED = {
     'kitchen': {'CounterTop', 'Cabinet', 'Drawer', 'SinkBasin', 'Faucet', 'StoveBurner',
@@ -50,7 +51,7 @@ def test_same_arguments_same_scene_and_frames_bit_for_bit() -> None:
     frames = []
     for _ in range(2):
         sim = Simulator()
-        sim.reset('train', 30)
+        procedural.start(sim, 'train', 30)
         seq = [sim.observe()]
         for action in ('RotateRight', 'MoveAhead', 'LookDown', 'RotateLeft', 'MoveAhead'):
             sim.step(action)
@@ -188,7 +189,7 @@ def test_contents_of_closed_receptacles_are_reachable_once_open(index: int) -> N
 
 
 def test_seed_spaces_are_disjoint_streams() -> None:
-    from amslam_sim.splits import LayoutKey, layout_rng
+    from amslam_sim.scenes.splits import LayoutKey, layout_rng
 
     firsts = {space: layout_rng(LayoutKey(space, 'kitchen', 0), 0).integers(2**62)
               for space in ('train', 'valid_unseen', 'test_unseen')}
@@ -198,9 +199,10 @@ def test_seed_spaces_are_disjoint_streams() -> None:
 
 _DIGEST = '''
 import hashlib
+from amslam_sim.scenes import procedural
 from amslam_sim.simulator import SimConfig, Simulator
 sim = Simulator()
-sim.reset('valid_unseen', 1, seed=3)
+procedural.start(sim, 'valid_unseen', 1, seed=3)
 h = hashlib.sha256()
 for action in ('RotateLeft', 'MoveAhead', 'LookDown'):
     sim.step(action)
@@ -228,7 +230,7 @@ def test_frames_are_identical_across_processes() -> None:
 @pytest.mark.parametrize('index', [2, 55])
 def test_contents_can_be_reached_after_opening_with_the_action(index: int) -> None:
     sim = Simulator(SimConfig(width=150, height=150))
-    sim.reset('train', index)
+    procedural.start(sim, 'train', index)
     found = total = 0
     for d in [o for o in sim.scene.objects.values() if o.kind.openable and not o.kind.pickupable]:
         kids = [c.object_id for c in sim.scene.children(d.object_id) if c.kind.pickupable]

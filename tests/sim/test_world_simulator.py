@@ -7,9 +7,10 @@ import pytest
 from simtest_helpers import cells, mask_of, room, start
 
 from amslam_sim.errors import SceneIndexError, SimError, UnknownSplitError
-from amslam_sim.scene import Pose
+from amslam_sim.render.topdown import write_png
+from amslam_sim.scenes import procedural
 from amslam_sim.simulator import SimConfig, Simulator, StepError
-from amslam_sim.topdown import write_png
+from amslam_sim.world.scene import Pose
 
 
 def small_world(**config: object):
@@ -112,13 +113,13 @@ def test_failed_interactions_count_as_steps_and_failures() -> None:
 def test_reset_errors_are_value_errors_with_messages() -> None:
     sim = Simulator()
     with pytest.raises(UnknownSplitError, match='unknown split'):
-        sim.reset('training', 0)
+        procedural.start(sim, 'training', 0)
     with pytest.raises(SceneIndexError, match='out of range'):
-        sim.reset('valid_unseen', 4)
+        procedural.start(sim, 'valid_unseen', 4)
     with pytest.raises(SceneIndexError):
-        sim.reset('train', -1)
+        procedural.start(sim, 'train', -1)
     with pytest.raises(UnknownSplitError, match='room type'):
-        sim.reset_layout('garage', 0)
+        procedural.start_layout(sim, 'garage', 0)
     assert issubclass(SceneIndexError, SimError) and issubclass(SimError, ValueError)
     with pytest.raises(SimError, match='reset'):
         _ = sim.state
@@ -204,7 +205,7 @@ def test_metadata_and_interaction_poses() -> None:
 def test_bench_prints_the_figures(capsys) -> None:
     import json
 
-    from amslam_sim import bench
+    from amslam_sim.tools import sim_speed as bench
 
     bench.main(['--steps', '4'])
     out = json.loads(capsys.readouterr().out)

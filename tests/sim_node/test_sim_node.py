@@ -199,7 +199,7 @@ def test_expert_route_to_an_interaction(sim: Client) -> None:
 
 
 def _has_alfred_data() -> bool:
-    from amslam_sim import alfred_data
+    from amslam_sim.alfred import data as alfred_data
 
     return alfred_data.has_data()
 

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import pytest
 
-from amslam_sim import alfred_data
+from amslam_sim.alfred import data as alfred_data
 
 NEEDS_ALFRED = [
     pytest.mark.data,

@@ -17,7 +17,7 @@ from amslam_bringup.report import format_episode_line, format_table, summarise_r
 from amslam_bringup.runtime import log
 from amslam_bringup.variants import DEFAULT_VARIANT, VARIANTS, Variant, variant
 from amslam_common.calls import ServiceTimeoutError, call, wait_for_service
-from amslam_sim.progress import Progress
+from amslam_common.progress import Progress
 
 CommonArgs = Callable[[argparse.ArgumentParser], None]
 PHASE_TIMEOUT_S = 900.0

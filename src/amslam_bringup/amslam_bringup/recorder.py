@@ -322,7 +322,7 @@ class EpisodeRecorder:
 
     def _trajectory(self) -> list[Pose]:
         """Agent poses in the map frame (start pose at the centre, facing up), this episode."""
-        from amslam_mapping.map_frame import WorldPose, world_to_map
+        from amslam_common.map_frame import WorldPose, world_to_map
 
         starts = [i for i, s in enumerate(self.states) if s.step_count == 0]
         states = self.states[starts[-1]:] if starts else self.states

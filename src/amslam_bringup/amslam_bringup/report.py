@@ -6,7 +6,7 @@ from collections import defaultdict
 from collections.abc import Iterable, Mapping
 from typing import Any
 
-from amslam_sim.metrics import EpisodeScore, summarise
+from amslam_sim.benchmark.metrics import EpisodeScore, summarise
 
 METRIC_COLUMNS = ('sr', 'gc', 'plw_sr', 'plw_gc', 'coverage', 'coverage_efficiency')
 

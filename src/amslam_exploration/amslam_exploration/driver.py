@@ -13,7 +13,7 @@ from collections import deque
 from collections.abc import Sequence
 from dataclasses import replace
 
-from amslam_mapping.map_frame import MapPose
+from amslam_common.map_frame import MapPose
 
 from .augmentation import STOP, ActionAugmenter, AugmentedAction
 from .budget import ExplorationBudget

@@ -34,16 +34,16 @@ from rclpy.callback_groups import MutuallyExclusiveCallbackGroup
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 
+from amslam_common.episode_start import EpisodeStart, NoEpisodeStartError
+from amslam_common.map_frame import MapPose, WorldPose
 from amslam_common.spin import spin_node
+from amslam_common.stage_timer import StageTimer
 from amslam_exploration.augmentation import STOP, ActionAugmenter
 from amslam_exploration.budget import ExplorationBudget
 from amslam_exploration.driver import ExplorationDriver
 from amslam_exploration.policy import ExplorationObservation, ExplorationTask
 from amslam_exploration.random_exploration import RandomExplorationPolicy
-from amslam_mapping.episode_start import EpisodeStart, NoEpisodeStartError
-from amslam_mapping.map_frame import MapPose, WorldPose
 from amslam_mapping.map_messages import MapMessageError, explored_from_msg, semantic_map_from_msg
-from amslam_mapping.stage_timer import StageTimer
 from amslam_mapping.stamp_grouping import stamp_key
 from amslam_msgs.msg import AgentState, ExplorationCommand, ExploredArea, SemanticMap
 from amslam_msgs.srv import Explore

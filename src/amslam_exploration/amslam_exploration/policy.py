@@ -12,7 +12,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from amslam_mapping.map_frame import MapPose
+from amslam_common.map_frame import MapPose
 from amslam_mapping.observations import Frame
 
 

@@ -20,7 +20,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from amslam_mapping.map_frame import MapPose
+from amslam_common.map_frame import MapPose
 from amslam_planning.dijkstra import plan_path, reachable_cells
 from amslam_planning.errors import NoPathError
 

@@ -42,7 +42,7 @@ from dataclasses import dataclass, field, replace
 
 import numpy as np
 
-from amslam_mapping.map_frame import MapPose
+from amslam_common.map_frame import MapPose
 from amslam_planning.horizon_search import (
     HorizonSearch,
     backtrack_horizons,

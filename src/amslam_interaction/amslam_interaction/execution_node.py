@@ -40,6 +40,8 @@ from sensor_msgs.msg import Image
 
 from amslam_common.calls import ServiceTimeoutError, call, wait_for_service
 from amslam_common.conversions import ImageFormatError, from_image_msg, to_image_msg
+from amslam_common.episode_start import EpisodeStart, NoEpisodeStartError
+from amslam_common.map_frame import MapPose, WorldPose
 from amslam_common.spin import spin_node
 from amslam_interaction.execution import (
     ERROR,
@@ -64,8 +66,6 @@ from amslam_interaction.subgoal_source import (
     SubgoalSource,
     SubgoalSourceError,
 )
-from amslam_mapping.episode_start import EpisodeStart, NoEpisodeStartError
-from amslam_mapping.map_frame import MapPose, WorldPose
 from amslam_mapping.stamp_grouping import stamp_key
 from amslam_msgs.msg import AgentState
 from amslam_msgs.msg import Waypoint as WaypointMsg

@@ -23,8 +23,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from amslam_common.objects import KINDS
 from amslam_mapping.observations import Detection
-from amslam_sim.catalogue import KINDS
 
 from .subgoal_source import Subgoal
 

@@ -19,7 +19,7 @@ from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from typing import Any
 
-from amslam_sim.vocabulary import SUBGOAL_TYPES
+from amslam_common.vocabulary import SUBGOAL_TYPES
 
 NAVIGATION = 'GotoLocation'
 NO_CONTAINER = ('', 'None', 'none')

@@ -7,7 +7,7 @@ from collections.abc import Mapping
 
 import numpy as np
 
-from amslam_sim.vocabulary import STRUCTURE_TYPES
+from amslam_common.vocabulary import STRUCTURE_TYPES
 
 from .instance_table import IdTableEntry, parse_entry
 from .observations import Detection, Frame

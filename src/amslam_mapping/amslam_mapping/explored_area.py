@@ -14,7 +14,8 @@ from collections.abc import Sequence
 import numpy as np
 import torch
 
-from .map_frame import GRID_SIZE, MapPose
+from amslam_common.map_frame import GRID_SIZE, MapPose
+
 from .spatial_transformer import (
     aggregate_integer,
     aggregate_stn,

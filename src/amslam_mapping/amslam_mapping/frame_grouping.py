@@ -9,8 +9,9 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 
+from amslam_common.map_frame import MapPose
+
 from .local_predictor import MAX_FRAMES
-from .map_frame import MapPose
 from .observations import Frame
 
 

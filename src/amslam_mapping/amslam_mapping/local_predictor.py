@@ -18,11 +18,11 @@ from collections.abc import Mapping, Sequence
 
 import numpy as np
 
-from amslam_sim.vocabulary import MAP_CHANNELS, NAVIGABLE_CHANNEL, map_channel
+from amslam_common.map_frame import CELL_SIZE_M
+from amslam_common.vocabulary import MAP_CHANNELS, NAVIGABLE_CHANNEL, map_channel
 
 from .camera import CameraModel
 from .instance_table import IdTableEntry, types_of
-from .map_frame import CELL_SIZE_M
 from .observations import Frame
 
 LOCAL_DEPTH = 10

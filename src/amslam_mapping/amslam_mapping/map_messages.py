@@ -19,10 +19,10 @@ from typing import Any
 
 import numpy as np
 
-from amslam_sim.vocabulary import MAP_CHANNELS
+from amslam_common.map_frame import CELL_SIZE_M, GRID_SIZE, MapPose, normalize_rotation
+from amslam_common.vocabulary import MAP_CHANNELS
 
 from .explored_area import ExploredArea
-from .map_frame import CELL_SIZE_M, GRID_SIZE, MapPose, normalize_rotation
 from .neural_slam import SemanticMap
 from .occupancy import grid_origin_m, to_grid_rows
 from .small_objects import DEFAULT_TAU, ObjectObservation, SmallObjectStore

@@ -33,11 +33,12 @@ from sensor_msgs.msg import Image
 from std_srvs.srv import Trigger
 
 from amslam_common.conversions import ImageFormatError, from_image_msg
+from amslam_common.episode_start import EpisodeStart
+from amslam_common.map_frame import WorldPose
 from amslam_common.spin import spin_node
+from amslam_common.stage_timer import StageTimer
 from amslam_mapping.detector import OracleDetector
-from amslam_mapping.episode_start import EpisodeStart
 from amslam_mapping.local_predictor import OracleLocalPredictor
-from amslam_mapping.map_frame import WorldPose
 from amslam_mapping.map_messages import (
     explored_to_msg,
     occupancy_to_msg,
@@ -47,7 +48,6 @@ from amslam_mapping.map_messages import (
 from amslam_mapping.observations import Frame
 from amslam_mapping.occupancy import observed_cells, occupancy_grid
 from amslam_mapping.pipeline import MappingPipeline
-from amslam_mapping.stage_timer import StageTimer
 from amslam_mapping.stamp_grouping import StampedHistory, StampGroup, StampGrouper, stamp_key
 from amslam_msgs.msg import (
     AgentState,

@@ -13,11 +13,11 @@ from collections.abc import Sequence
 import numpy as np
 import torch
 
-from amslam_sim.vocabulary import LARGE_TYPES, NAVIGABLE_CHANNEL, is_large, map_channel
+from amslam_common.map_frame import GRID_SIZE, MapPose
+from amslam_common.vocabulary import LARGE_TYPES, NAVIGABLE_CHANNEL, is_large, map_channel
 
 from .errors import NotObservedError, UnknownClassError
 from .local_predictor import LOCAL_ANCHOR, LOCAL_DEPTH, LOCAL_WIDTH, N_MAP_CHANNELS
-from .map_frame import GRID_SIZE, MapPose
 from .spatial_transformer import aggregate_integer, aggregate_stn
 
 NAV_STRICT_THRESHOLD = 0.95

@@ -16,7 +16,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .map_frame import CELL_SIZE_M, CENTER, GRID_SIZE
+from amslam_common.map_frame import CELL_SIZE_M, CENTER, GRID_SIZE
 
 FREE = 0
 OCCUPIED = 100

@@ -18,11 +18,12 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 
+from amslam_common.map_frame import MapPose, WorldPose, world_to_map
+
 from .detector import Detector
 from .explored_area import ExploredArea
 from .frame_grouping import PoseFrameGrouper
 from .local_predictor import LocalPredictor
-from .map_frame import MapPose, WorldPose, world_to_map
 from .neural_slam import SemanticMap
 from .observations import Detection, Frame
 from .small_objects import DEFAULT_TAU, SmallObjectStore

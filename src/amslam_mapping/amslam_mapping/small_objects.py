@@ -11,9 +11,9 @@ from __future__ import annotations
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
 
-from amslam_sim.vocabulary import is_large, map_type
+from amslam_common.map_frame import MapPose, WorldPose
+from amslam_common.vocabulary import is_large, map_type
 
-from .map_frame import MapPose, WorldPose
 from .observations import Detection
 
 DEFAULT_TAU = 0.8

@@ -23,7 +23,7 @@ import numpy as np
 import torch
 import torch.nn.functional as F
 
-from .map_frame import forward_vector, right_vector
+from amslam_common.map_frame import forward_vector, right_vector
 
 
 def default_anchor(depth: int, width: int) -> tuple[int, int]:

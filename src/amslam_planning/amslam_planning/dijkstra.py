@@ -16,7 +16,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from amslam_mapping.map_frame import ROTATIONS, MapPose, forward_vector, normalize_rotation
+from amslam_common.map_frame import ROTATIONS, MapPose, forward_vector, normalize_rotation
 
 from .errors import NoPathError
 

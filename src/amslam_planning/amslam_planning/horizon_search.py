@@ -13,8 +13,8 @@ from collections.abc import Iterable, Sequence
 
 import numpy as np
 
+from amslam_common.vocabulary import map_type
 from amslam_mapping.observations import Detection
-from amslam_sim.vocabulary import map_type
 
 HORIZON_MIN = -30
 HORIZON_MAX = 60

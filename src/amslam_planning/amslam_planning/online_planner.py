@@ -12,7 +12,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from amslam_mapping.map_frame import MapPose
+from amslam_common.map_frame import MapPose
 
 from .dijkstra import plan_path, reachable_cells
 from .errors import NoPathError

@@ -32,9 +32,9 @@ from rclpy.callback_groups import MutuallyExclusiveCallbackGroup
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 
+from amslam_common.episode_start import EpisodeStart
+from amslam_common.map_frame import GRID_SIZE, MapPose, WorldPose, normalize_rotation
 from amslam_common.spin import spin_node
-from amslam_mapping.episode_start import EpisodeStart
-from amslam_mapping.map_frame import GRID_SIZE, MapPose, WorldPose, normalize_rotation
 from amslam_mapping.map_messages import MapMessageError, semantic_map_from_msg, store_from_msg
 from amslam_mapping.neural_slam import SemanticMap
 from amslam_mapping.small_objects import SmallObjectStore

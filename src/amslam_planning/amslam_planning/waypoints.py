@@ -36,10 +36,10 @@ from types import MappingProxyType
 
 import numpy as np
 
-from amslam_mapping.map_frame import ROTATIONS, MapPose, forward_vector, normalize_rotation
+from amslam_common.map_frame import ROTATIONS, MapPose, forward_vector, normalize_rotation
+from amslam_common.vocabulary import STRUCTURE_TYPES, is_large, map_type
 from amslam_mapping.neural_slam import SemanticMap
 from amslam_mapping.small_objects import SmallObjectStore
-from amslam_sim.vocabulary import STRUCTURE_TYPES, is_large, map_type
 
 from .dijkstra import cost_to_go
 from .errors import MappingError, NoPathError, NotObservedError, UnknownClassError

@@ -12,12 +12,12 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from amslam_sim import benchmark
-from amslam_sim.benchmark import SubgoalSpec, TaskSpec
+from amslam_sim.benchmark import registry as benchmark
+from amslam_sim.benchmark.registry import SubgoalSpec, TaskSpec
 from amslam_sim.errors import SimError
-from amslam_sim.geometry import GRID_M
-from amslam_sim.scene import Pose
 from amslam_sim.simulator import Observation, SimConfig, Simulator, StepResult
+from amslam_sim.world.geometry import GRID_M
+from amslam_sim.world.scene import Pose
 
 
 class SessionError(ValueError):
@@ -87,7 +87,7 @@ class EpisodeSession:
 
     def evaluate(self) -> GoalStatus:
         """ALFRED's goal conditions of the current task in the current state."""
-        from amslam_sim import goals
+        from amslam_sim.benchmark import goals
 
         status = goals.evaluate(self.sim, self._require_task())
         return GoalStatus(status.met == status.total, status.met, status.total)
@@ -122,7 +122,7 @@ class EpisodeSession:
     def expert_navigation(self, subgoal_index: int, displacement_cells: int,
                           random_horizon: bool, seed: int) -> ExpertRoute:
         """The expert's navigation from the current pose to a GotoLocation subgoal's pose."""
-        from amslam_sim import expert
+        from amslam_sim.expert import demonstrations as expert
 
         task = self._require_task()
         if displacement_cells < 0:
@@ -142,7 +142,7 @@ class EpisodeSession:
         """The expert's navigation from the current pose to the cheapest pose from which
         ``action`` succeeds in the current state, on ``object_id`` or else on any instance of
         ``object_type``."""
-        from amslam_sim import expert
+        from amslam_sim.expert import demonstrations as expert
 
         self._require_task()
         scene = self.sim.scene

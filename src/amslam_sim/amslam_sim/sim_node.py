@@ -22,10 +22,10 @@ from amslam_common.conversions import ImageFormatError, mask_from_msg, to_image_
 from amslam_common.spin import spin_node
 from amslam_msgs.msg import AgentState, ExplorationCommand, InstanceTable, Subgoal, Task
 from amslam_msgs.srv import Evaluate, ExpertNavigation, GetObjectMask, GetSubgoals, Reset, Step
-from amslam_sim.agent import AgentState as SimAgentState
-from amslam_sim.benchmark import TaskSpec
+from amslam_sim.benchmark.registry import TaskSpec
 from amslam_sim.session import EpisodeSession, SessionError
 from amslam_sim.simulator import SimConfig
+from amslam_sim.world.agent import AgentState as SimAgentState
 
 STEP_QOS = QoSProfile(depth=50, reliability=ReliabilityPolicy.RELIABLE)
 LATCHED_QOS = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,

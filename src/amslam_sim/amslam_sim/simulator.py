@@ -1,7 +1,7 @@
 """The simulator: a scene, the agent in it, ALFRED's actions, and egocentric observations.
 
     sim = Simulator(SimConfig())
-    info = sim.reset('train', 0)
+    info = procedural.start(sim, 'train', 0)   # amslam_sim.scenes.procedural
     obs = sim.observe()                      # rgb [H, W, 3] uint8, depth [H, W] float32 (m),
                                              # instance_ids [H, W] int32
     result = sim.step('MoveAhead')           # StepResult(success, message, state, ...)
@@ -21,15 +21,15 @@ from typing import Any
 
 import numpy as np
 
-from amslam_sim import navigation
-from amslam_sim.agent import AgentPose, AgentState
-from amslam_sim.drawlist import pack
+from amslam_common.vocabulary import INTERACTION_ACTIONS, NAVIGATION_ACTIONS
+from amslam_sim.actions.interaction import Context, interact
 from amslam_sim.errors import SimError
-from amslam_sim.geometry import GRID_M, HALF_CELL_M
-from amslam_sim.interaction import Context, interact
-from amslam_sim.render import CameraConfig, CameraPose, Frame, PackedScene, Renderer
-from amslam_sim.scene import Pose, Scene
-from amslam_sim.vocabulary import INTERACTION_ACTIONS, NAVIGATION_ACTIONS
+from amslam_sim.render.drawlist import pack
+from amslam_sim.render.renderer import CameraConfig, CameraPose, Frame, PackedScene, Renderer
+from amslam_sim.world import navigation
+from amslam_sim.world.agent import AgentPose, AgentState
+from amslam_sim.world.geometry import GRID_M, HALF_CELL_M
+from amslam_sim.world.scene import Pose, Scene
 
 ACTIONS: tuple[str, ...] = (*NAVIGATION_ACTIONS, *INTERACTION_ACTIONS)
 
@@ -139,26 +139,12 @@ class Simulator:
         self.info: SceneInfo | None = None
 
     # -- resets ---------------------------------------------------------------------------------
-    def reset(self, split: str, index: int, seed: int = 0) -> SceneInfo:
-        """Load procedural scene ``index`` of ``split`` ('train', 'valid_seen', 'valid_unseen',
-        'test_unseen'); ``seed`` varies the arrangement of small objects and the start pose."""
-        from amslam_sim import procedural
-
-        scene = procedural.scene_for(split, index, seed)
-        return self._start(scene, split, index, seed)
-
-    def reset_layout(self, room_type: str, number: int, seed: int = 0) -> SceneInfo:
-        """Load training-space layout ``number`` of a room type (any integer; numbers 0..26 are
-        the train split's scenes of that type): unlimited training layouts."""
-        from amslam_sim import procedural
-
-        scene = procedural.layout_scene(room_type, number, seed)
-        return self._start(scene, 'train_layout', number, seed)
-
     def reset_scene(self, scene: Scene, split: str = 'external', index: int = 0,
-                    seed: int = 0) -> SceneInfo:
-        """Start an episode in an externally built scene (a copy of it is used)."""
-        return self._start(scene.copy(), split, index, seed)
+                    seed: int = 0, copy: bool = True) -> SceneInfo:
+        """Start an episode in ``scene`` (a copy of it, unless ``copy`` is False and the caller
+        hands the scene over). Scenes come from the layers above: procedural rooms
+        (:func:`amslam_sim.scenes.procedural.start`), the benchmark's tasks, the ALFRED replica."""
+        return self._start(scene.copy() if copy else scene, split, index, seed)
 
     def _start(self, scene: Scene, split: str, index: int, seed: int) -> SceneInfo:
         s = scene.agent_start
@@ -263,7 +249,7 @@ class Simulator:
                           min_pixels: int = 1) -> list[Pose]:
         """Poses reachable from the agent's cell from which the object can be interacted with
         (visible within the visibility distance, outside its door sweep); see reachability."""
-        from amslam_sim.reachability import interaction_poses
+        from amslam_sim.actions.reachability import interaction_poses
 
         p = self._episode.pose
         return interaction_poses(self.scene, self.renderer, object_id,
@@ -272,7 +258,7 @@ class Simulator:
 
     def topdown(self, cell_px: int = 16) -> np.ndarray:
         """Top-down debug image (uint8 [H, W, 3] RGB): navigable cells, objects, agent arrow."""
-        from amslam_sim.topdown import draw
+        from amslam_sim.render.topdown import draw
 
         grid, origin = self.navigable_grid()
         return draw(self.scene, grid, origin, self._episode.pose, cell_px)

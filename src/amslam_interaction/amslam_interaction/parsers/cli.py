@@ -22,7 +22,7 @@ from typing import Any
 
 import torch
 
-from amslam_sim import alfred_data
+from amslam_sim.alfred import data as alfred_data
 
 from . import checkpoint, data, evaluation
 from .baseline import KeywordParser

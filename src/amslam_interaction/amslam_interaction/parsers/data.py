@@ -1,6 +1,6 @@
 """Reading trajectories for the parsers: ALFRED splits by name, or any ``.jsonl.gz`` file.
 
-Splits go through ``amslam_sim.alfred_data`` (which holds the held-out floor plans out of
+Splits go through ``amslam_sim.alfred.data`` (which holds the held-out floor plans out of
 ``alfred_train``). ``--data FILE`` reads a file in the same format directly. ``first_trajectories``
 reads only the first few trajectories of a split, skipping the JSON parse of the lines it does not
 need, for fast tests.
@@ -17,7 +17,7 @@ from functools import lru_cache
 from pathlib import Path
 from typing import Any
 
-from amslam_sim import alfred_data
+from amslam_sim.alfred import data as alfred_data
 
 Trajectory = dict[str, Any]
 _FLOOR_PLAN = re.compile(r'"floor_plan"\s*:\s*"([^"]+)"')

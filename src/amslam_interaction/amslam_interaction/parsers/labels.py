@@ -228,7 +228,7 @@ def target_examples(trajs: Iterable[Trajectory], rules: TargetRules = DEFAULT_RU
     """Every aligned GotoLocation instruction with the next one and its target and container.
 
     ``directory``: the ALFRED data directory whose layouts the spatial rule reads (default: the
-    one :mod:`amslam_sim.alfred_data` finds).
+    one :mod:`amslam_sim.alfred.data` finds).
     """
     from .spatial import locator  # reads the floor plans' receptacles from the data directory
 

@@ -1,5 +1,5 @@
-"""The project's progress bar (it lives in amslam_sim.progress, shared by every long command)."""
+"""The project's progress bar (it lives in amslam_common.progress, shared by every long command)."""
 
-from amslam_sim.progress import Progress
+from amslam_common.progress import Progress
 
 __all__ = ['Progress']

@@ -36,8 +36,8 @@ from functools import lru_cache
 from pathlib import Path
 from typing import Any
 
-from amslam_sim import alfred_data
-from amslam_sim.alfred_coords import floor_height, object_type, thor_position
+from amslam_sim.alfred import data as alfred_data
+from amslam_sim.alfred.coords import floor_height, object_type, thor_position
 
 ON_FLOOR_M = 0.10
 ABOVE_M = 0.5

@@ -1,0 +1,2 @@
+"""What actions do: interaction semantics, placement, shortest paths, interaction poses,
+reachability."""

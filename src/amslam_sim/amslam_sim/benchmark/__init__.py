@@ -1,0 +1,1 @@
+"""The benchmark: the provider registry, goal conditions, metrics and subgoal plans."""

@@ -1,0 +1,1 @@
+"""The expert: demonstrations of a task's plan and the oracle navigation to a subgoal."""

@@ -1,0 +1,1 @@
+"""Language of the procedural tasks: instructions, goal texts, the lexicon, spatial hints."""

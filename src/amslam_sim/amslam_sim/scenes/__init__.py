@@ -1,0 +1,1 @@
+"""Procedural rooms: layouts, furnishing, small objects, the splits and their seed spaces."""

@@ -1,0 +1,2 @@
+"""The procedural benchmark's tasks: sampling ALFRED-style tasks in procedural rooms, and
+their provider."""

@@ -1,0 +1,1 @@
+"""Command-line entry points (``python -m amslam_sim.tools.<name>``)."""
