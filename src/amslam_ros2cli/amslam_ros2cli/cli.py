@@ -2,6 +2,7 @@
 
 ros2cli is not installable from PyPI, so amslam ships this subset:
 run, topic (list, echo, hz, info), node (list, info), service (list, type, call),
+param (list, get, set, describe, dump), bag (record, info, play; rosbag2's MCAP storage),
 interface (show, package).
 """
 
@@ -16,6 +17,8 @@ _VERBS = {
     'node': 'Various node related sub-commands',
     'service': 'Various service related sub-commands',
     'interface': 'Show information about ROS interfaces',
+    'param': 'Various param related sub-commands',
+    'bag': 'Various rosbag related sub-commands',
 }
 
 
@@ -80,7 +83,10 @@ def _other_parsers(verbs: argparse._SubParsersAction) -> None:
     srv_call.add_argument('service_type')
     srv_call.add_argument('values', nargs='?', default='{}')
     srv_call.add_argument('-r', '--rate', type=float, default=None)
-    _add_timeout(srv_call, 10.0)
+    srv_call.add_argument('--timeout', type=float, default=None, metavar='SECONDS',
+                          help='give up when the service is not there, or has not answered a '
+                               'request, after this many seconds (default: wait as long as it '
+                               'takes, as ros2cli does)')
     interface = verbs.add_parser('interface', help=_VERBS['interface'])
     if_sub = interface.add_subparsers(dest='sub', metavar='Commands', required=True)
     if_show = if_sub.add_parser('show', help='Output the interface definition')
@@ -90,17 +96,68 @@ def _other_parsers(verbs: argparse._SubParsersAction) -> None:
     if_pkg.add_argument('package_name')
 
 
+def _param_parser(verbs: argparse._SubParsersAction) -> None:
+    param = verbs.add_parser('param', help=_VERBS['param'])
+    sub = param.add_subparsers(dest='sub', metavar='Commands', required=True)
+    listing = sub.add_parser('list', help='Output a list of available parameters')
+    listing.add_argument('node_name', nargs='?', help='Name of the ROS node (default: all)')
+    listing.add_argument('--param-type', action='store_true',
+                         help='Print parameter types with parameter names')
+    listing.add_argument('--filter', default=None, help='only names matching this regex')
+    _add_timeout(listing, 5.0)
+    get = sub.add_parser('get', help='Get parameter')
+    get.add_argument('node_name')
+    get.add_argument('parameter_name')
+    get.add_argument('--hide-type', action='store_true', help='Hide the type information')
+    _add_timeout(get, 5.0)
+    setter = sub.add_parser('set', help='Set parameter')
+    setter.add_argument('node_name')
+    setter.add_argument('parameter_name')
+    setter.add_argument('value', help='parsed as YAML: true, 3, 0.5, [1, 2], text')
+    _add_timeout(setter, 5.0)
+    describe = sub.add_parser('describe', help='Show descriptive information about parameters')
+    describe.add_argument('node_name')
+    describe.add_argument('parameter_names', nargs='+')
+    _add_timeout(describe, 5.0)
+    dump = sub.add_parser('dump', help='Print the parameters of a node as a YAML file')
+    dump.add_argument('node_name')
+    _add_timeout(dump, 5.0)
+
+
+def _bag_parser(verbs: argparse._SubParsersAction) -> None:
+    bag = verbs.add_parser('bag', help=_VERBS['bag'])
+    sub = bag.add_subparsers(dest='sub', metavar='Commands', required=True)
+    record = sub.add_parser('record', help='Record ROS data to a bag (MCAP storage)')
+    record.add_argument('topics', nargs='*', help='topics to record')
+    record.add_argument('-a', '--all', action='store_true', help='record every topic')
+    record.add_argument('-o', '--output', default=None,
+                        help='bag folder to create (default rosbag2_YYYY_MM_DD-HH_MM_SS)')
+    record.add_argument('-s', '--storage', default='mcap', choices=['mcap'])
+    record.add_argument('--max-duration', type=float, default=None, metavar='SECONDS',
+                        help='stop recording after this many seconds (default: at Ctrl-C)')
+    info = sub.add_parser('info', help='Print information about a bag to the screen')
+    info.add_argument('bag_path')
+    play = sub.add_parser('play', help='Play back ROS data from a bag')
+    play.add_argument('bag_path')
+    play.add_argument('-r', '--rate', type=float, default=1.0, help='playback speed factor')
+    play.add_argument('--topics', nargs='+', default=None, help='play only these topics')
+    play.add_argument('--delay', type=float, default=None, metavar='SECONDS',
+                      help='wait this long before playing (default: until discovery settles)')
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = _Parser(prog='ros2', description='ros2 is an extensible command-line tool for ROS 2.')
     verbs = parser.add_subparsers(dest='verb', metavar='Commands', required=True,
                                   parser_class=_Parser)
     _topic_parser(verbs)
     _other_parsers(verbs)
+    _param_parser(verbs)
+    _bag_parser(verbs)
     return parser
 
 
 def _dispatch(args: argparse.Namespace) -> int:
-    from amslam_ros2cli.verbs import interface, node, run, service, topic
+    from amslam_ros2cli.verbs import interface, node, param, run, service, topic
 
     table = {
         ('run', None): lambda: run.main(args.package_name, args.executable_name, args.argv),
@@ -118,8 +175,29 @@ def _dispatch(args: argparse.Namespace) -> int:
                                                   args.values, args.rate, args.timeout),
         ('interface', 'show'): lambda: interface.show_type(args.type, args.all_comments),
         ('interface', 'package'): lambda: interface.list_package(args.package_name),
+        ('param', 'list'): lambda: param.list_params(args.node_name, args.param_type,
+                                                     args.filter, args.timeout),
+        ('param', 'get'): lambda: param.get(args.node_name, args.parameter_name,
+                                            args.hide_type, args.timeout),
+        ('param', 'set'): lambda: param.set_param(args.node_name, args.parameter_name,
+                                                  args.value, args.timeout),
+        ('param', 'describe'): lambda: param.describe(args.node_name, args.parameter_names,
+                                                      args.timeout),
+        ('param', 'dump'): lambda: param.dump(args.node_name, args.timeout),
     }
+    if args.verb == 'bag':
+        return _bag(args)
     return table[(args.verb, getattr(args, 'sub', None))]()
+
+
+def _bag(args: argparse.Namespace) -> int:
+    from amslam_ros2cli.verbs import bag
+
+    if args.sub == 'record':
+        return bag.record(args.topics, args.all, args.output, args.max_duration)
+    if args.sub == 'info':
+        return bag.info(args.bag_path)
+    return bag.play(args.bag_path, args.rate, args.topics, args.delay)
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -73,3 +73,31 @@ def visible_nodes(node: Any) -> list[tuple[str, str]]:
 
 def full_node_name(name: str, namespace: str) -> str:
     return f"{namespace.rstrip('/')}/{name}"
+
+
+class ServiceTimeoutError(TimeoutError):
+    """A service that did not appear, or did not answer, in time."""
+
+
+def call_service(node: Any, srv_type: Any, name: str, request: Any,
+                 timeout_s: float | None = None, ready_timeout_s: float | None = None) -> Any:
+    """Wait for a service, call it and wait for the response (forever when timeout_s is None).
+
+    ``ready_timeout_s`` bounds the wait for the service to appear (default: ``timeout_s``).
+    Raises :class:`ServiceTimeoutError` naming what did not happen in time.
+    """
+    import rclpy
+
+    client = node.create_client(srv_type, name)
+    try:
+        ready_s = timeout_s if ready_timeout_s is None else ready_timeout_s
+        if not wait_for(node, client.service_is_ready,
+                        float('inf') if ready_s is None else ready_s):
+            raise ServiceTimeoutError(f'service {name} not available after {ready_s:g} s')
+        future = client.call_async(request)
+        rclpy.spin_until_future_complete(node, future, timeout_sec=timeout_s)
+        if not future.done():
+            raise ServiceTimeoutError(f'no response from {name} within {timeout_s:g} s')
+        return future.result()
+    finally:
+        node.destroy_client(client)

@@ -69,7 +69,7 @@ def definition_file(name: str, default_kind: str = 'msg') -> Path:
     raise InterfaceError(f"Could not find the interface '{package}/{kind}/{type_name}'")
 
 
-def _field_base_type(line: str) -> str | None:
+def field_base_type(line: str) -> str | None:
     """The type of a field line ('pkg/Name', 'Name' or a primitive), or None for constants."""
     code = line.split('#', 1)[0].strip()
     if not code:
@@ -95,7 +95,7 @@ def _expand(
                 continue
             line = code
         lines.append(indent + line)
-        base = _field_base_type(raw)
+        base = field_base_type(raw)
         if base is None or base in PRIMITIVES:
             continue
         nested = base if '/' in base else f'{package}/{base}'

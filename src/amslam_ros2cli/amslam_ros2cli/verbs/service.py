@@ -31,7 +31,12 @@ def service_type(service: str) -> int:
 
 
 def call(service: str, type_name: str, request_yaml: str, rate: float | None,
-         timeout_s: float) -> int:
+         timeout_s: float | None) -> int:
+    """Call a service as ros2cli does: wait for it, then for its response, however long.
+
+    ``timeout_s`` (``--timeout``), when given, bounds each wait: for the service to appear,
+    then for the response to each request.
+    """
     import rclpy
 
     try:
@@ -48,23 +53,22 @@ def call(service: str, type_name: str, request_yaml: str, rate: float | None,
     except (yaml.YAMLError, ValueError) as error:
         print(f'Failed to populate the request: {error}', file=sys.stderr)
         return 1
+    forever = float('inf') if timeout_s is None else timeout_s
     with cli_node('service_call') as node:
         client = node.create_client(srv_type, service)
         if not client.service_is_ready():
             print('waiting for service to become available...', flush=True)
-            if not wait_for(node, client.service_is_ready, timeout_s):
-                print(f'service {service} not available after {timeout_s:.0f} s', file=sys.stderr)
+            if not wait_for(node, client.service_is_ready, forever):
+                print(f'service {service} not available after {timeout_s:g} s', file=sys.stderr)
                 return 1
         while True:
             print(f'requester: making request: {request!r}\n', flush=True)
             future = client.call_async(request)
             rclpy.spin_until_future_complete(node, future, timeout_sec=timeout_s)
             if not future.done():
-                print(f'no response from {service} within {timeout_s:.0f} s', file=sys.stderr)
+                print(f'no response from {service} within {timeout_s:g} s', file=sys.stderr)
                 return 1
             print(f'response:\n{future.result()!r}\n', flush=True)
             if rate is None:
                 return 0
             time.sleep(1.0 / rate)
-
-
