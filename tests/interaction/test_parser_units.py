@@ -8,10 +8,10 @@ import itertools
 import pytest
 import torch
 
+from amslam_common.progress import Progress
 from amslam_interaction.parsers import check_instruction
 from amslam_interaction.parsers.baseline import KeywordParser
 from amslam_interaction.parsers.model import ParserConfig, ParserNet
-from amslam_interaction.parsers.progress import Progress
 from amslam_interaction.parsers.tokenizer import (
     CLS_ID,
     PAD_ID,

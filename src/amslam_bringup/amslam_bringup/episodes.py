@@ -12,6 +12,7 @@ from pathlib import Path
 from typing import Any
 
 from amslam_bringup.graph import amslam_graph
+from amslam_bringup.graph_run import run_graph
 from amslam_bringup.launcher import GraphError, GraphLauncher
 from amslam_bringup.report import format_episode_line, format_table, summarise_results
 from amslam_bringup.runtime import log
@@ -160,8 +161,6 @@ def _result(request: EpisodeRequest, chosen: Variant, task: Any, explored: Any, 
 
 
 def run_episode_command(args: argparse.Namespace) -> int:
-    from amslam_bringup.orchestrate import run_graph
-
     chosen = variant(args.variant, args.subgoals, args.seed)
     request = EpisodeRequest(args.split, args.index, args.seed)
 
@@ -217,8 +216,6 @@ def eval_indices(start: int, episodes: int, stride: int, done: set[int]) -> list
 
 
 def run_eval_command(args: argparse.Namespace) -> int:
-    from amslam_bringup.orchestrate import run_graph
-
     chosen = variant(args.variant, args.subgoals, args.seed)
     args.out.mkdir(parents=True, exist_ok=True)
     results_path = args.out / 'results.jsonl'

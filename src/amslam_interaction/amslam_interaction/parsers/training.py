@@ -20,10 +20,11 @@ from typing import Any
 import torch
 from torch import Tensor, nn
 
+from amslam_common.progress import Progress
+
 from .inference import NAV_CLASSES, LoadedParser
 from .labels import NO_CONTAINER, SUBGOAL_TYPES
 from .model import ParserConfig, ParserNet, count_parameters
-from .progress import Progress
 from .tokenizer import SPECIALS, Vocabulary
 
 
