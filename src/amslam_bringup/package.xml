@@ -12,10 +12,14 @@
   <exec_depend>amslam_msgs</exec_depend>
   <exec_depend>amslam_sim</exec_depend>
   <exec_depend>amslam_mapping</exec_depend>
+  <exec_depend>amslam_ros2cli</exec_depend>
+  <exec_depend>nav_msgs</exec_depend>
+  <exec_depend>rcl_interfaces</exec_depend>
   <exec_depend>std_srvs</exec_depend>
   <exec_depend>sensor_msgs</exec_depend>
   <exec_depend>python3-numpy</exec_depend>
   <exec_depend>python3-opencv</exec_depend>
+  <!-- pip only (no rosdep keys): foxglove-sdk, mcap, mcap-ros2-support (requirements.txt) -->
 
   <test_depend>python3-pytest</test_depend>
 
