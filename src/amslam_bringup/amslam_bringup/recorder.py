@@ -1,6 +1,9 @@
-"""--record-dir: the episode's frames and a picture of the final map, trajectory and waypoints.
+"""--record-dir: the episode's frames, a picture of the final map, trajectory and waypoints, and
+its bag.
 
-Writes into the folder: ``frames/NNNN.png`` (every camera image, in order) with
+Writes into the folder: ``bag/`` (the graph's topics as a rosbag2 bag in MCAP storage, see
+:mod:`amslam_bringup.episode_bag`; a bag left there by an earlier run is replaced),
+``frames/NNNN.png`` (every camera image, in order) with
 ``frames/index.jsonl`` (per image: file, stamp, step, action, success), ``trajectory.json``
 (the agent's map poses ``[row, col, rot]``, start first) and ``map.png``: the final map (cells
 free / not navigable / never observed from ``/map``, the most confident object class in its
@@ -12,6 +15,7 @@ from __future__ import annotations
 
 import itertools
 import json
+import time
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -20,6 +24,7 @@ from typing import Any
 import cv2
 import numpy as np
 
+from amslam_bringup.episode_bag import EpisodeBag
 from amslam_common.conversions import from_image_msg
 
 CELL_PX = 16
@@ -259,6 +264,7 @@ class EpisodeRecorder:
 
         self.out_dir = out_dir
         (out_dir / 'frames').mkdir(parents=True, exist_ok=True)
+        self.bag = EpisodeBag(probe, replace_old_bag(out_dir / 'bag'))
         self.states: list[Any] = []
         self.frame_stamps: list[int] = []
         self.latest_map: Any = None
@@ -284,9 +290,10 @@ class EpisodeRecorder:
         self.latest_grid = msg
 
     def finish(self, executor: Any, result: dict[str, Any]) -> None:
-        """Let the last messages arrive, then write the index, trajectory.json and map.png."""
-        for _ in range(20):
-            executor.spin_once(timeout_sec=0.05)
+        """Let the last messages arrive, then write the bag, the index, trajectory.json and
+        map.png."""
+        self._drain(executor)
+        self.bag.close()
         self._write_index()
         trajectory = self._trajectory()
         (self.out_dir / 'trajectory.json').write_text(json.dumps(trajectory) + '\n')
@@ -299,6 +306,24 @@ class EpisodeRecorder:
                                       list(result.get('waypoints', [])), self._occupancy(),
                                       title_lines(result)))
         cv2.imwrite(str(self.out_dir / 'map.png'), picture)
+
+    def _drain(self, executor: Any, quiet_s: float = 0.3, minimum_s: float = 1.0,
+               maximum_s: float = 10.0) -> None:
+        """Spin until nothing new has arrived for ``quiet_s`` (one callback per spin_once, and
+        the bag adds one per topic and step: a fixed number of spins would cut frames off)."""
+        def progress() -> tuple[int, int, int]:
+            return len(self.frame_stamps), len(self.states), self.bag.writer.message_count
+
+        start = last_change = time.monotonic()
+        seen = progress()
+        while True:
+            executor.spin_once(timeout_sec=0.05)
+            now, current = time.monotonic(), progress()
+            if current != seen:
+                seen, last_change = current, now
+            if now - start >= maximum_s or (now - start >= minimum_s
+                                            and now - last_change >= quiet_s):
+                return
 
     def _occupancy(self) -> np.ndarray | None:
         """``/map`` in map order (its rows are stored bottom-up)."""
@@ -335,6 +360,19 @@ class EpisodeRecorder:
             pose = world_to_map(WorldPose(state.x, state.y, state.rotation), start)
             poses.append((int(pose.row), int(pose.col), int(pose.rot)))
         return poses
+
+
+def replace_old_bag(folder: Path) -> Path:
+    """``folder``, emptied of an earlier run's bag (ValueError if it holds anything else)."""
+    if folder.exists():
+        files = list(folder.iterdir())
+        if any(f.is_dir() or not (f.suffix == '.mcap' or f.name == 'metadata.yaml')
+               for f in files):
+            raise ValueError(f'{folder} exists and is not a bag this recorder wrote')
+        for f in files:
+            f.unlink()
+        folder.rmdir()
+    return folder
 
 
 def _target_of(wp: dict[str, Any]) -> str:

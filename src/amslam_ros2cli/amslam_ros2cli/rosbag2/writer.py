@@ -67,6 +67,11 @@ class BagWriter:
     def topics(self) -> list[str]:
         return list(self._topics)
 
+    @property
+    def message_count(self) -> int:
+        """Messages written so far."""
+        return sum(t.summary.message_count for t in self._topics.values())
+
     def _schema_id(self, type_name: str) -> int:
         if type_name not in self._schemas:
             text = message_definition(type_name)
