@@ -37,7 +37,7 @@ def with_timing(chosen: Variant, every: int) -> Variant:
     overrides = {node: dict(params) for node, params in chosen.overrides.items()}
     for node in TIMED_NODES:
         overrides.setdefault(node, {})['timing_log_every'] = every
-    return Variant(chosen.name, chosen.description, overrides, chosen.parts)
+    return Variant(chosen.name, chosen.purpose, overrides, chosen.parts)
 
 
 def last_timing_lines(log_dir: Path) -> dict[str, str]:

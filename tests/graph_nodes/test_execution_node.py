@@ -204,7 +204,9 @@ def test_parser_source_without_the_parser_is_a_clear_error(tmp_path) -> None:
             wait_for(lambda: services_up(peer, [service])
                      or alive_or_log(process, tmp_path, 'execution_parser'), 40, 'service')
             wait_for(lambda: pub.get_subscription_count() > 0, 10, 'subscription')
-            pub.publish(AgentState(x=1.0, y=1.0, step_count=0))
+            # repeated until the run sees one (the first may go before the reader matched)
+            peer.node.create_timer(0.2, lambda: pub.publish(AgentState(x=1.0, y=1.0,
+                                                                       step_count=0)))
             reply = execute(peer, service, ['Walk to the fridge.'])
             assert not reply.success and reply.stop_reason == 'error'
             assert '/amslam/parse_instruction' in reply.message

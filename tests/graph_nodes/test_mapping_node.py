@@ -119,7 +119,7 @@ def test_frames_to_maps_match_the_pipeline_in_process(graph) -> None:
     from amslam_mapping.detector import OracleDetector
     from amslam_mapping.local_predictor import OracleLocalPredictor
     from amslam_mapping.map_messages import explored_from_msg, semantic_map_from_msg
-    from amslam_mapping.observations import Frame
+    from amslam_mapping.observations import CameraFrame
     from amslam_mapping.pipeline import MappingPipeline
 
     peer, process, logs = graph
@@ -152,7 +152,7 @@ def test_frames_to_maps_match_the_pipeline_in_process(graph) -> None:
         obs = src.sim.observe()
         world = WorldPose(state.x, state.y, state.rotation)
         pose = world_to_map(world, start)
-        ref.observe(Frame(state.horizon, obs.rgb, obs.depth, obs.instance_ids), pose)
+        ref.observe(CameraFrame(state.horizon, obs.rgb, obs.depth, obs.instance_ids), pose)
         if step is None or step[2] is False:
             ref.mark_explored(pose)
         else:

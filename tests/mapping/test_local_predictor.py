@@ -13,7 +13,7 @@ import pytest
 from amslam_common.vocabulary import NAVIGABLE_CHANNEL, map_channel
 from amslam_mapping.camera import CameraModel
 from amslam_mapping.local_predictor import LocalPredictor, OracleLocalPredictor
-from amslam_mapping.observations import Frame
+from amslam_mapping.observations import CameraFrame
 
 N = 300
 EYE = 1.5
@@ -63,7 +63,7 @@ def ray_cast(horizon_deg):
         tmax = np.nanmin(np.maximum(t1, t2), axis=-1)
         consider(np.where(tmax >= tmin, tmin, np.inf), 'box')
     assert np.isfinite(t).all()
-    return Frame(horizon_deg, depth_m=t.astype(np.float32), instance_ids=ids)
+    return CameraFrame(horizon_deg, depth_m=t.astype(np.float32), instance_ids=ids)
 
 
 def visible_fraction(ahead, lateral, horizons, k=11):
@@ -176,7 +176,7 @@ def test_mark_agent_cell_switch_and_input_checks(frames):
     with pytest.raises(ValueError):
         OracleLocalPredictor(TABLE).predict([frames[0], frames[0]])
     with pytest.raises(ValueError):
-        OracleLocalPredictor(TABLE).predict([Frame(30)])
+        OracleLocalPredictor(TABLE).predict([CameraFrame(30)])
 
 
 def test_oracle_through_pipeline_lands_in_the_map_frame(frames):
@@ -193,7 +193,7 @@ def test_oracle_through_pipeline_lands_in_the_map_frame(frames):
     assert slam.semantic_map.best_cell('Dresser', near=(18, 18)) == (18, 23)
 
 
-def reference_patch(frames_: list[Frame], table: dict[int, str], fill: int,
+def reference_patch(frames_: list[CameraFrame], table: dict[int, str], fill: int,
                     cam: CameraModel) -> np.ndarray:
     """The oracle patch the plain way: every pixel back-projected with CameraModel, counted in
     Python dictionaries (no memo, no lookup tables)."""
@@ -245,7 +245,7 @@ def test_vectorised_counts_equal_the_plain_reference_on_simulator_frames() -> No
     for action in ('LookDown', 'RotateRight', 'MoveAhead', 'LookUp', 'LookUp'):
         sim.step(action)
         obs = sim.observe()
-        shots.append(Frame(sim.state.horizon_deg, obs.rgb, obs.depth, obs.instance_ids))
+        shots.append(CameraFrame(sim.state.horizon_deg, obs.rgb, obs.depth, obs.instance_ids))
     content = 0.0
     for fill in (0, 1):
         cam = CameraModel(60, 60)

@@ -7,11 +7,12 @@ import numpy as np
 import pytest
 
 from amslam_common.map_frame import MapPose
+from amslam_common.stamps import split_ns, stamp_ns
 from amslam_common.vocabulary import NAVIGABLE_CHANNEL
 from amslam_mapping.explored_area import ExploredArea
 from amslam_mapping.local_predictor import LocalPredictor, OracleLocalPredictor
 from amslam_mapping.neural_slam import SemanticMap
-from amslam_mapping.observations import Frame
+from amslam_mapping.observations import CameraFrame
 from amslam_mapping.occupancy import (
     cell_centre_m,
     from_grid_rows,
@@ -22,13 +23,16 @@ from amslam_mapping.occupancy import (
 )
 from amslam_mapping.pipeline import MappingPipeline
 from amslam_mapping.small_objects import ObjectObservation, SmallObjectStore
-from amslam_mapping.stamp_grouping import StampGrouper, stamp_key
+from amslam_mapping.stamp_grouping import StampGrouper
 
 # ----------------------------------------------------------------------------- stamp grouping
 
 
-def test_stamp_key_orders_like_time() -> None:
-    assert stamp_key(1, 999_999_999) < stamp_key(2, 0) == 2_000_000_000
+def test_stamp_ns_orders_like_time() -> None:
+    from types import SimpleNamespace as Time
+
+    assert stamp_ns(Time(sec=1, nanosec=999_999_999)) < stamp_ns(Time(sec=2, nanosec=0))
+    assert stamp_ns(Time(sec=2, nanosec=0)) == 2_000_000_000 and split_ns(2_000_000_001) == (2, 1)
 
 
 def test_groups_released_when_complete_in_stamp_order() -> None:
@@ -158,12 +162,12 @@ class HorizonPredictor(LocalPredictor):
 
 def test_current_map_previews_the_pending_pose_without_committing() -> None:
     slam = MappingPipeline(HorizonPredictor())
-    slam.observe(Frame(15), (18, 18, 0))
-    slam.observe(Frame(30), (18, 18, 0))
+    slam.observe(CameraFrame(15), (18, 18, 0))
+    slam.observe(CameraFrame(30), (18, 18, 0))
     preview = slam.current_map().navigable_confidence()
     assert preview[17, 18] == 1 and preview[16, 18] == 1 and preview.sum() == 2
     assert slam.semantic_map.navigable_confidence().sum() == 0      # nothing committed yet
-    slam.observe(Frame(45), (18, 18, 0))
+    slam.observe(CameraFrame(45), (18, 18, 0))
     full = slam.current_map().confidences.copy()
     slam.flush()
     assert np.array_equal(slam.semantic_map.confidences, full)      # preview == committed
@@ -173,7 +177,7 @@ def test_current_map_previews_the_pending_pose_without_committing() -> None:
 def test_oracle_predictor_memo_gives_the_same_patch() -> None:
     rng = np.random.default_rng(3)
     table = {1: 'Floor', 2: 'Fridge', 3: 'Wall'}
-    frames = [Frame(h, None, rng.uniform(0.5, 4.0, (30, 30)).astype(np.float32),
+    frames = [CameraFrame(h, None, rng.uniform(0.5, 4.0, (30, 30)).astype(np.float32),
                     rng.integers(1, 4, (30, 30)).astype(np.int32)) for h in (15, 30, 45)]
     from amslam_mapping.camera import CameraModel
 
@@ -235,7 +239,7 @@ def test_oracle_fill_blind_rows_on_simulator_frames() -> None:
     for action in ('LookDown', 'LookUp', 'LookUp'):       # the zigzag's 45, 30, 15
         sim.step(action)
         obs = sim.observe()
-        frames.append(Frame(sim.state.horizon_deg, obs.rgb, obs.depth, obs.instance_ids))
+        frames.append(CameraFrame(sim.state.horizon_deg, obs.rgb, obs.depth, obs.instance_ids))
     plain = OracleLocalPredictor(table).predict(frames)[NAVIGABLE_CHANNEL]
     filled = OracleLocalPredictor(table, fill_blind_rows=1).predict(frames)[NAVIGABLE_CHANNEL]
     assert not plain[8].any()                  # the row 1 ahead is below the view

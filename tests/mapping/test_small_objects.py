@@ -4,7 +4,7 @@ import numpy as np
 
 from amslam_common.map_frame import WorldPose
 from amslam_mapping.detector import OracleDetector
-from amslam_mapping.observations import Detection, Frame
+from amslam_mapping.observations import CameraFrame, Detection
 from amslam_mapping.small_objects import SmallObjectStore
 
 
@@ -49,11 +49,11 @@ def test_oracle_detector_gt_masks():
     ids[:2, 2:] = 7  # apple
     ids[2:, 2:] = 9  # fridge
     det = OracleDetector({1: 'Floor', 7: 'Apple|1.0|0.9|-0.5', 9: ('Fridge|2|0|1', 'Fridge')})
-    out = {d.object_type: d for d in det.detect(Frame(30, instance_ids=ids))}
+    out = {d.object_type: d for d in det.detect(CameraFrame(30, instance_ids=ids))}
     assert set(out) == {'Apple', 'Fridge'}
     assert out['Apple'].area == 8 and out['Apple'].confidence == 1.0
     assert out['Apple'].object_id == 'Apple|1.0|0.9|-0.5'
     np.testing.assert_array_equal(out['Fridge'].mask, ids == 9)
     sliced = OracleDetector({3: 'Apple|1.0|0.9|-0.5|AppleSliced_2'})
     ids2 = np.full((2, 2), 3, dtype=np.int32)
-    assert sliced.detect(Frame(0, instance_ids=ids2))[0].object_type == 'AppleSliced'
+    assert sliced.detect(CameraFrame(0, instance_ids=ids2))[0].object_type == 'AppleSliced'

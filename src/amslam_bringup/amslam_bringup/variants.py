@@ -13,10 +13,26 @@ from amslam_bringup.graph import Overrides
 
 @dataclass(frozen=True)
 class Variant:
+    """One agent variant: node parameters, and what each part of the agent is.
+
+    ``purpose`` says what the variant is for; ``description`` adds the parts that are ORACLE
+    (read the simulator's ground truth), so that no figure is mistaken for a learned agent's.
+    """
+
     name: str
-    description: str
+    purpose: str
     overrides: Overrides
     parts: dict[str, str] = field(default_factory=dict)
+
+    @property
+    def oracle_parts(self) -> list[str]:
+        return [part for part, what in self.parts.items() if what.lower().startswith('oracle')]
+
+    @property
+    def description(self) -> str:
+        oracle = self.oracle_parts
+        return (f"{self.purpose}; ORACLE: {', '.join(oracle)}" if oracle
+                else f'{self.purpose}; no oracle part')
 
 
 # Oracle perception reads the simulator's ground-truth depth and instance ids.
@@ -63,7 +79,8 @@ VARIANTS: dict[str, Variant] = {v.name: v for v in (
     _gt_nav('gt-nav-rand-displacement', 'Table 1: expert navigation to a pose moved +-1 cell',
             expert_displacement_cells=1),
     _oracle_explore('oracle-random-explore',
-                    'oracle perception, random exploration, the planner: the learned baseline'),
+                    'random exploration (Ablation I) and the planner, the baseline of the '
+                    "exploration and perception rows"),
     _oracle_explore('no-object-map-waypoints', 'Table 4: - object map waypoints',
                     planner={'use_object_map_waypoints': False}),
     _oracle_explore('no-instance-mask-waypoints', 'Table 4: - instance mask waypoints',
@@ -95,4 +112,4 @@ def variant(name: str, subgoals: str = 'oracle', seed: int = 0) -> Variant:
     parts = dict(base.parts)
     parts['subgoals'] = ('oracle (ground-truth subgoals and targets)' if subgoals == 'oracle'
                          else 'parser (learned subgoal and target object parsers)')
-    return Variant(base.name, base.description, overrides, parts)  # type: ignore[arg-type]
+    return Variant(base.name, base.purpose, overrides, parts)  # type: ignore[arg-type]

@@ -1,11 +1,19 @@
-"""Every node's main(): loopback DDS, init, spin until Ctrl-C or shutdown, clean up."""
+"""Every node's main(): loopback DDS, init, spin until Ctrl-C or shutdown, clean up.
+
+A node whose parameters are not allowed (:class:`amslam_common.params.ParameterError`) stops at
+start with one line naming the parameter and what is allowed, and exit code 2.
+"""
 
 from __future__ import annotations
 
+import sys
 from collections.abc import Callable
 from typing import Any
 
 from amslam_common.dds import use_loopback
+from amslam_common.params import ParameterError
+
+EXIT_BAD_PARAMETER = 2
 
 
 def spin_node(make_node: Callable[[], Any], args: list[str] | None = None,
@@ -16,18 +24,22 @@ def spin_node(make_node: Callable[[], Any], args: list[str] | None = None,
     import rclpy
     from rclpy.executors import (
         ExternalShutdownException,
-        MultiThreadedExecutor,
         SingleThreadedExecutor,
     )
 
     rclpy.init(args=args)
-    executor = MultiThreadedExecutor(num_threads=threads) if threads > 1 \
+    from amslam_common.executors import QuietMultiThreadedExecutor
+
+    executor = QuietMultiThreadedExecutor(num_threads=threads) if threads > 1 \
         else SingleThreadedExecutor()
     node = None
+    failed: ParameterError | None = None
     try:
         node = make_node()
         executor.add_node(node)
         executor.spin()
+    except ParameterError as error:
+        failed = error
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
     finally:
@@ -35,3 +47,7 @@ def spin_node(make_node: Callable[[], Any], args: list[str] | None = None,
         if node is not None:
             node.destroy_node()
         rclpy.try_shutdown()
+    if failed is not None:
+        name = getattr(make_node, '__name__', 'node')
+        print(f'[{name}] error: {failed}', file=sys.stderr, flush=True)
+        sys.exit(EXIT_BAD_PARAMETER)

@@ -9,11 +9,13 @@ from __future__ import annotations
 
 from abc import ABC, abstractmethod
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 
 from amslam_common.map_frame import MapPose
-from amslam_mapping.observations import Frame
+from amslam_common.registry import Registry
+from amslam_mapping.observations import CameraFrame
 
 
 @dataclass(frozen=True)
@@ -58,7 +60,7 @@ class ExplorationObservation:
     horizon_deg: int
     explored_area: np.ndarray | None = None
     navigable: np.ndarray | None = None
-    frame: Frame | None = None
+    frame: CameraFrame | None = None
     last_action: str | None = None
     last_action_success: bool = True
     subgoal_index: int = 0
@@ -66,7 +68,13 @@ class ExplorationObservation:
 
 
 class ExplorationPolicy(ABC):
-    """Interface of exploration policies (learned multimodal, random, ...)."""
+    """Interface of exploration policies (learned multimodal, random, ...).
+
+    ``explores``: False for the policy that skips the exploration phase altogether (``none``:
+    not even the initial spin).
+    """
+
+    explores: bool = True
 
     @abstractmethod
     def reset(self, task: ExplorationTask) -> None:
@@ -78,3 +86,28 @@ class ExplorationPolicy(ABC):
     @abstractmethod
     def act(self, observation: ExplorationObservation) -> str:
         """Next exploration action: MoveAhead, RotateLeft, RotateRight or Stop."""
+
+
+POLICIES: Registry[ExplorationPolicy] = Registry('exploration policy')
+"""The exploration policies by name; factories take the exploration node's parameters."""
+
+
+class NoExploration(ExplorationPolicy):
+    """``policy: none``: no exploration phase (expert-navigation variants)."""
+
+    explores = False
+
+    def reset(self, task: ExplorationTask) -> None:
+        pass
+
+    def act(self, observation: ExplorationObservation) -> str:
+        return 'Stop'
+
+
+@POLICIES.register('none', 'no exploration phase')
+def no_exploration(settings: Any) -> ExplorationPolicy:
+    return NoExploration()
+
+
+POLICIES.register_lazy('random', 'amslam_exploration.random_exploration:random_policy',
+                       "random boundary-point exploration (the paper's Ablation I)")

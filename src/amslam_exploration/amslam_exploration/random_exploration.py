@@ -18,6 +18,8 @@ RotateLeft, RotateRight; same RNG) so that the map can grow, instead of stopping
 
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
 
 from amslam_common.map_frame import MapPose
@@ -108,3 +110,8 @@ class RandomExplorationPolicy(ExplorationPolicy):
                 return actions[0]
             self.target = None
         return RANDOM_ACTIONS[int(self.rng.integers(len(RANDOM_ACTIONS)))]
+
+
+def random_policy(settings: Any) -> ExplorationPolicy:
+    """The registered ``random`` policy, seeded with the node's ``seed``."""
+    return RandomExplorationPolicy(int(settings.seed))

@@ -14,13 +14,10 @@ Per agent step: one ``/sim/step`` call; per plan, one ``/amslam/plan_to_object``
 planner waits for the map of ``map_stamp``); during the horizon search and before each
 interaction, one ``/sim/gt/object_mask`` call per object type (the planned instance preferred).
 
-Parameters: ``navigation`` (``planner`` | ``expert``), ``expert_displacement_cells`` (0),
-``expert_random_horizon`` (false), ``horizon_strategy`` (``search`` | ``random``),
-``subgoal_source`` (``oracle`` | ``parser``), ``interaction_policy`` (``oracle``), ``seed`` (0),
-``max_steps`` (1000), ``max_failures`` (10), ``use_parser_alternatives`` (true: with the parser
-as subgoal source, fall back on the target parser's next readings when the map has no sign of its
-first), ``service_timeout_s`` (10.0), ``state_wait_s`` (5.0: how long a run waits for the first
-agent state).
+Parameters: :class:`ExecutionParameters`. ``subgoal_source``, ``interaction_policy`` and
+``mask_source`` name entries of the registries in :mod:`amslam_interaction.parts`; the node
+creates service clients only for what the chosen parts (and ``navigation``) call, so a learned
+configuration has no client of an ORACLE service.
 """
 
 from __future__ import annotations
@@ -28,6 +25,7 @@ from __future__ import annotations
 import threading
 import time
 from collections.abc import Sequence
+from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
@@ -35,16 +33,21 @@ import rclpy
 from rclpy.callback_groups import MutuallyExclusiveCallbackGroup
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.node import Node
-from rclpy.qos import QoSProfile, ReliabilityPolicy
 from sensor_msgs.msg import Image
 
 from amslam_common.calls import ServiceTimeoutError, call, wait_for_service
 from amslam_common.conversions import ImageFormatError, from_image_msg, to_image_msg
 from amslam_common.episode_start import EpisodeStart, NoEpisodeStartError
 from amslam_common.map_frame import MapPose, WorldPose
+from amslam_common.params import declare_parameters, param
+from amslam_common.qos import STEP_QOS
+from amslam_common.services import service_handler, topic_handler
 from amslam_common.spin import spin_node
+from amslam_common.stamps import header_ns
 from amslam_interaction.execution import (
     ERROR,
+    HORIZON_STRATEGIES,
+    NAVIGATIONS,
     ExecutionConfig,
     ExecutionPhase,
     ExpertOutcome,
@@ -55,18 +58,18 @@ from amslam_interaction.execution import (
     StepOutcome,
     WaypointInfo,
 )
-from amslam_interaction.interaction_policy import (
-    MaskReply,
-    OracleInteractionPolicy,
-    OracleMaskSource,
+from amslam_interaction.interaction_policy import MaskReply
+from amslam_interaction.parts import (
+    GT_EXPERT_NAVIGATION,
+    GT_OBJECT_MASK,
+    GT_SUBGOALS,
+    INTERACTION_POLICIES,
+    MASK_SOURCES,
+    PARSE_INSTRUCTION,
+    SUBGOAL_SOURCES,
+    services_of,
 )
-from amslam_interaction.subgoal_source import (
-    OracleSubgoalSource,
-    ParserSubgoalSource,
-    SubgoalSource,
-    SubgoalSourceError,
-)
-from amslam_mapping.stamp_grouping import stamp_key
+from amslam_interaction.subgoal_source import SubgoalSourceError
 from amslam_msgs.msg import AgentState
 from amslam_msgs.msg import Waypoint as WaypointMsg
 from amslam_msgs.srv import (
@@ -79,20 +82,55 @@ from amslam_msgs.srv import (
     Step,
 )
 
-STEP_QOS = QoSProfile(depth=50, reliability=ReliabilityPolicy.RELIABLE)
 SERVICE = '/amslam/execution/run'
-SUBGOAL_SOURCES = ('oracle', 'parser')
-INTERACTION_POLICIES = ('oracle',)
 DISCOVERY_S = 2.0
-USED_SERVICES: dict[str, Any] = {
-    '/sim/step': Step, '/sim/gt/subgoals': GetSubgoals, '/sim/gt/object_mask': GetObjectMask,
-    '/sim/gt/expert_navigation': ExpertNavigation, '/amslam/plan_to_object': PlanToObject,
-    '/amslam/parse_instruction': ParseInstruction,
+SIM_STEP = '/sim/step'
+PLAN_TO_OBJECT = '/amslam/plan_to_object'
+SERVICE_TYPES: dict[str, Any] = {
+    SIM_STEP: Step, GT_SUBGOALS: GetSubgoals, GT_OBJECT_MASK: GetObjectMask,
+    GT_EXPERT_NAVIGATION: ExpertNavigation, PLAN_TO_OBJECT: PlanToObject,
+    PARSE_INSTRUCTION: ParseInstruction,
 }
 
 
-def _key(header: Any) -> int:
-    return stamp_key(header.stamp.sec, header.stamp.nanosec)
+@dataclass(frozen=True)
+class ExecutionParameters:
+    """execution_node's parameters (the variant switches of the execution phase)."""
+
+    navigation: str = param('planner', 'planner: waypoints + Dijkstra + horizon search; expert: '
+                            'ORACLE expert navigation (/sim/gt/expert_navigation)',
+                            choices=NAVIGATIONS)
+    expert_displacement_cells: int = param(0, 'expert navigation: move the goal pose by +-this '
+                                           'many cells (Table 1)', low=0)
+    expert_random_horizon: bool = param(False, 'expert navigation: end at a random horizon '
+                                        '(Table 1)')
+    horizon_strategy: str = param('search', 'search: the horizon search and backtracking; '
+                                  'random: a random horizon (Table 4)',
+                                  choices=HORIZON_STRATEGIES)
+    subgoal_source: str = param('oracle', 'where the subgoals come from (registry '
+                                'SUBGOAL_SOURCES)', choices=SUBGOAL_SOURCES.names)
+    interaction_policy: str = param('oracle', 'how interaction subgoals become actions '
+                                    '(registry INTERACTION_POLICIES)',
+                                    choices=INTERACTION_POLICIES.names)
+    mask_source: str = param('oracle', 'where interaction masks come from (registry '
+                             'MASK_SOURCES)', choices=MASK_SOURCES.names)
+    seed: int = param(0, 'seed of the random choices (random horizon, displacement)')
+    max_steps: int = param(1000, "the episode's step limit", low=1)
+    max_failures: int = param(10, "the episode's failure limit", low=1)
+    use_parser_alternatives: bool = param(
+        True, "with the parser as subgoal source: fall back on the target parser's next "
+        'readings when the map has no sign of its first')
+    service_timeout_s: float = param(10.0, 'seconds each service call may take', low=0.1)
+    state_wait_s: float = param(5.0, 'seconds a run waits for the first agent state', low=0.0)
+
+    def services(self) -> dict[str, Any]:
+        """The services this configuration calls, with their types."""
+        names = {SIM_STEP}
+        names.add(GT_EXPERT_NAVIGATION if self.navigation == 'expert' else PLAN_TO_OBJECT)
+        names.update(services_of(SUBGOAL_SOURCES, self.subgoal_source))
+        names.update(services_of(INTERACTION_POLICIES, self.interaction_policy))
+        names.update(services_of(MASK_SOURCES, self.mask_source))
+        return {name: SERVICE_TYPES[name] for name in sorted(names)}
 
 
 def robot_state(msg: AgentState) -> RobotState:
@@ -147,7 +185,7 @@ class NodeRobot(Robot):
         self.node = node
         self.calls = node.calls
         self._state = robot_state(first)
-        self._key = _key(first.header)
+        self._key = header_ns(first)
         self._stamp = first.header.stamp
 
     def state(self) -> RobotState:
@@ -158,15 +196,15 @@ class NodeRobot(Robot):
 
     def step(self, action: str, mask: np.ndarray | None = None) -> StepOutcome:
         image = Image() if mask is None else to_image_msg(np.asarray(mask, dtype=bool), 'mono8')
-        reply = self.calls(Step, '/sim/step', Step.Request(action=action, mask=image))
+        reply = self.calls(Step, SIM_STEP, Step.Request(action=action, mask=image))
         self._state = robot_state(reply.state)
-        if _key(reply.state.header) > self._key:
-            self._key, self._stamp = _key(reply.state.header), reply.state.header.stamp
+        if header_ns(reply.state) > self._key:
+            self._key, self._stamp = header_ns(reply.state), reply.state.header.stamp
         return StepOutcome(bool(reply.success), reply.message, self._state)
 
     def plan(self, target: str, container: str, start: MapPose,
              blocked: Sequence[tuple[int, int, int]] = ()) -> PlanOutcome:
-        reply = self.calls(PlanToObject, '/amslam/plan_to_object', PlanToObject.Request(
+        reply = self.calls(PlanToObject, PLAN_TO_OBJECT, PlanToObject.Request(
             target=target, container=container, start_row=int(start.row),
             start_col=int(start.col), start_rotation=int(start.rot), map_stamp=self._stamp,
             blocked_rows=[int(b[0]) for b in blocked], blocked_cols=[int(b[1]) for b in blocked],
@@ -179,7 +217,7 @@ class NodeRobot(Robot):
 
     def expert_navigation(self, subgoal_index: int, displacement_cells: int,
                           random_horizon: bool, seed: int) -> ExpertOutcome:
-        reply = self.calls(ExpertNavigation, '/sim/gt/expert_navigation',
+        reply = self.calls(ExpertNavigation, GT_EXPERT_NAVIGATION,
                            ExpertNavigation.Request(subgoal_index=subgoal_index,
                                                     displacement_cells=displacement_cells,
                                                     random_horizon=random_horizon, seed=seed))
@@ -187,7 +225,7 @@ class NodeRobot(Robot):
 
     def expert_route_to_action(self, action: str, object_id: str,
                                object_type: str) -> ExpertOutcome:
-        reply = self.calls(ExpertNavigation, '/sim/gt/expert_navigation',
+        reply = self.calls(ExpertNavigation, GT_EXPERT_NAVIGATION,
                            ExpertNavigation.Request(action=action, object_id=object_id,
                                                     object_type=object_type))
         return _expert_outcome(reply)
@@ -204,53 +242,40 @@ class ExecutionNode(Node):
 
     def __init__(self, **node_kwargs: Any) -> None:
         super().__init__('execution_node', **node_kwargs)
+        self.params = p = declare_parameters(self, ExecutionParameters)
         self.config = ExecutionConfig(
-            navigation=str(self.declare_parameter('navigation', 'planner').value),
-            expert_displacement_cells=int(
-                self.declare_parameter('expert_displacement_cells', 0).value),
-            expert_random_horizon=bool(
-                self.declare_parameter('expert_random_horizon', False).value),
-            horizon_strategy=str(self.declare_parameter('horizon_strategy', 'search').value),
-            seed=int(self.declare_parameter('seed', 0).value),
-            max_steps=int(self.declare_parameter('max_steps', 1000).value),
-            max_failures=int(self.declare_parameter('max_failures', 10).value),
-            use_parser_alternatives=bool(
-                self.declare_parameter('use_parser_alternatives', True).value))
-        self.subgoal_source = str(self.declare_parameter('subgoal_source', 'oracle').value)
-        self.policy_name = str(self.declare_parameter('interaction_policy', 'oracle').value)
-        timeout_s = float(self.declare_parameter('service_timeout_s', 10.0).value)
-        self.state_wait_s = float(self.declare_parameter('state_wait_s', 5.0).value)
-        if self.subgoal_source not in SUBGOAL_SOURCES:
-            raise ValueError(f"subgoal_source '{self.subgoal_source}' is not one of "
-                             f"{', '.join(SUBGOAL_SOURCES)}")
-        if self.policy_name not in INTERACTION_POLICIES:
-            raise ValueError(f"interaction_policy '{self.policy_name}' is not available "
-                             f"(only {', '.join(INTERACTION_POLICIES)})")
+            navigation=p.navigation, expert_displacement_cells=p.expert_displacement_cells,
+            expert_random_horizon=p.expert_random_horizon, horizon_strategy=p.horizon_strategy,
+            seed=p.seed, max_steps=p.max_steps, max_failures=p.max_failures,
+            use_parser_alternatives=p.use_parser_alternatives)
+        self.state_wait_s = p.state_wait_s
         self._cv = threading.Condition()
         self._episode = EpisodeStart()
         self._latest: AgentState | None = None
         topics = MutuallyExclusiveCallbackGroup()
         self.create_subscription(AgentState, '/amslam/agent_state', self._on_state, STEP_QOS,
                                  callback_group=topics)
-        self.calls = ServiceCaller(self, timeout_s, USED_SERVICES)
-        self.masks = OracleMaskSource(self._fetch_mask)
-        self.policy = OracleInteractionPolicy()
+        self.calls = ServiceCaller(self, p.service_timeout_s, p.services())
+        self.masks = MASK_SOURCES.create(p.mask_source, self)
+        self.policy = INTERACTION_POLICIES.create(p.interaction_policy, self)
         self.create_service(Execute, SERVICE, self._on_execute,
                             callback_group=MutuallyExclusiveCallbackGroup())
-        c = self.config
         self.get_logger().info(
-            f'execution_node ready: navigation={c.navigation}'
-            f"{' (ORACLE expert)' if c.navigation == 'expert' else ''}, horizon_strategy="
-            f'{c.horizon_strategy}, subgoal_source={self.subgoal_source}'
-            f"{' (ORACLE)' if self.subgoal_source == 'oracle' else ''}, interaction_policy="
-            f'{self.policy_name} (ORACLE), masks ORACLE (/sim/gt/object_mask), seed={c.seed}')
+            f'execution_node ready: navigation={p.navigation}'
+            f"{' (ORACLE expert)' if p.navigation == 'expert' else ''}, horizon_strategy="
+            f'{p.horizon_strategy}, subgoal_source={p.subgoal_source} '
+            f'({SUBGOAL_SOURCES.note(p.subgoal_source)}), interaction_policy='
+            f'{p.interaction_policy} ({INTERACTION_POLICIES.note(p.interaction_policy)}), '
+            f'mask_source={p.mask_source} ({MASK_SOURCES.note(p.mask_source)}), seed={p.seed}; '
+            f"calls {', '.join(self.calls.clients)}")
 
     # -- topics ---------------------------------------------------------------------------------
+    @topic_handler
     def _on_state(self, msg: AgentState) -> None:
         with self._cv:
             self._episode.update(int(msg.step_count),
                                  WorldPose(float(msg.x), float(msg.y), int(msg.rotation)))
-            if self._latest is None or _key(msg.header) >= _key(self._latest.header):
+            if self._latest is None or header_ns(msg) >= header_ns(self._latest):
                 self._latest = msg
             self._cv.notify_all()
 
@@ -268,40 +293,41 @@ class ExecutionNode(Node):
                 self._cv.wait(remaining)
             return True
 
-    # -- services used --------------------------------------------------------------------------
-    def _fetch_mask(self, object_type: str, prefer_object_id: str) -> MaskReply:
-        reply = self.calls(GetObjectMask, '/sim/gt/object_mask', GetObjectMask.Request(
+    # -- the wiring of the parts (amslam_interaction.parts.ExecutionWiring) ----------------------
+    def fetch_subgoals(self) -> Any:
+        return self.calls(GetSubgoals, GT_SUBGOALS, GetSubgoals.Request())
+
+    def parse_instruction(self, text: str, following: str) -> Any:
+        return self.calls(ParseInstruction, PARSE_INSTRUCTION,
+                          ParseInstruction.Request(instruction=text, next_instruction=following))
+
+    def fetch_oracle_mask(self, object_type: str, prefer_object_id: str) -> MaskReply:
+        reply = self.calls(GetObjectMask, GT_OBJECT_MASK, GetObjectMask.Request(
             object_type=object_type, prefer_object_id=prefer_object_id))
         if not reply.success:
             return MaskReply(False, reply.message)
         try:
             pixels = from_image_msg(reply.mask, 'mono8')
         except ImageFormatError as err:
-            return MaskReply(False, f'bad mask from /sim/gt/object_mask: {err}')
+            return MaskReply(False, f'bad mask from {GT_OBJECT_MASK}: {err}')
         return MaskReply(True, reply.message, reply.object_id, pixels != 0)
 
-    def _source(self) -> SubgoalSource:
-        if self.subgoal_source == 'oracle':
-            return OracleSubgoalSource(lambda: self.calls(
-                GetSubgoals, '/sim/gt/subgoals', GetSubgoals.Request()))
-        if not self.calls.available(ParseInstruction, '/amslam/parse_instruction'):
-            raise SubgoalSourceError('subgoal_source=parser needs /amslam/parse_instruction '
-                                     '(parser_node), which is not available')
-        return ParserSubgoalSource(lambda text, following: self.calls(
-            ParseInstruction, '/amslam/parse_instruction',
-            ParseInstruction.Request(instruction=text, next_instruction=following)))
+    def _source(self) -> Any:
+        name = self.params.subgoal_source
+        for service in services_of(SUBGOAL_SOURCES, name):
+            if not self.calls.available(SERVICE_TYPES[service], service):
+                raise SubgoalSourceError(f'subgoal_source={name} needs {service}, which is not '
+                                         'available')
+        return SUBGOAL_SOURCES.create(name, self)
 
     # -- the service ----------------------------------------------------------------------------
+    @service_handler
     def _on_execute(self, request: Execute.Request,
                     response: Execute.Response) -> Execute.Response:
         try:
             self._execute(request, response)
         except (SubgoalSourceError, RobotError, NoEpisodeStartError) as err:
             response.success, response.stop_reason, response.message = False, ERROR, str(err)
-        except Exception as err:  # keep serving whatever one request does
-            self.get_logger().error(f'execution failed: {err!r}')
-            response.success, response.stop_reason = False, ERROR
-            response.message = f'internal error: {err!r}'
         if not response.success:
             self.get_logger().error(f'execution not run: {response.message}')
         return response
@@ -315,7 +341,7 @@ class ExecutionNode(Node):
         try:
             subgoals = self._source().subgoals(list(request.task.instructions))
         except RobotError as err:
-            raise SubgoalSourceError(f'{self.subgoal_source} subgoals: {err}') from err
+            raise SubgoalSourceError(f'{self.params.subgoal_source} subgoals: {err}') from err
         phase = ExecutionPhase(NodeRobot(self, first), self.masks, self.policy, self.config)
         task = request.task
         result = phase.run(subgoals, episode_key=(int(task.index), int(task.seed)))

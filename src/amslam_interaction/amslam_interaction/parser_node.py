@@ -5,15 +5,18 @@ next instruction in; is-navigation, subgoal type, target, container and their co
 with the target parser's ranked (target, container) readings (``candidate_*``, best first).
 Empty or non-text input answers ``success=false`` with a message; the node keeps serving.
 
-Parameter ``checkpoint_dir`` (string, default "": the checkpoints shipped with the package).
+Parameters: :class:`ParserParameters`.
 """
 
 from __future__ import annotations
 
+from dataclasses import dataclass
 from typing import Any
 
 from rclpy.node import Node
 
+from amslam_common.params import declare_parameters, param
+from amslam_common.services import service_handler
 from amslam_common.spin import spin_node
 from amslam_interaction.parsers import load_parsers
 from amslam_msgs.srv import ParseInstruction
@@ -21,17 +24,27 @@ from amslam_msgs.srv import ParseInstruction
 SERVICE_NAME = '/amslam/parse_instruction'
 
 
+@dataclass(frozen=True)
+class ParserParameters:
+    """parser_node's parameters."""
+
+    checkpoint_dir: str = param('', 'folder of the parsers\' checkpoints ("": the ones shipped '
+                                'with the package)')
+
+
 class ParserNode(Node):
     """Loads both parsers once and answers ParseInstruction requests."""
 
     def __init__(self, **node_kwargs: Any) -> None:
         super().__init__('parser_node', **node_kwargs)
-        directory = self.declare_parameter('checkpoint_dir', '').value or None
+        self.params = declare_parameters(self, ParserParameters)
+        directory = self.params.checkpoint_dir or None
         self.parser = load_parsers(directory)
         self.service = self.create_service(ParseInstruction, SERVICE_NAME, self._on_request)
         self.get_logger().info(f'parsers loaded from {directory or "shipped checkpoints"}; '
                                f'serving {SERVICE_NAME}')
 
+    @service_handler
     def _on_request(self, request: ParseInstruction.Request,
                     response: ParseInstruction.Response) -> ParseInstruction.Response:
         try:
@@ -39,11 +52,6 @@ class ParserNode(Node):
         except ValueError as err:
             response.success = False
             response.message = str(err)
-            return response
-        except Exception as err:  # keep serving whatever one request does
-            self.get_logger().error(f'parse failed: {err!r}')
-            response.success = False
-            response.message = f'internal error: {err!r}'
             return response
         response.success = True
         response.message = ''

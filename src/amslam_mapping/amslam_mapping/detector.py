@@ -4,21 +4,35 @@ from __future__ import annotations
 
 from abc import ABC, abstractmethod
 from collections.abc import Mapping
+from typing import Any
 
 import numpy as np
 
+from amslam_common.registry import Registry
 from amslam_common.vocabulary import STRUCTURE_TYPES
 
 from .instance_table import IdTableEntry, parse_entry
-from .observations import Detection, Frame
+from .observations import CameraFrame, Detection
 
 
 class Detector(ABC):
-    """Image -> instance detections ``(type, bool [H, W] mask, confidence)``."""
+    """Image -> instance detections ``(type, bool [H, W] mask, confidence)``.
+
+    ``needs_ground_truth``: an ORACLE that reads ``frame.instance_ids`` and the instance table.
+    """
+
+    needs_ground_truth: bool = False
+
+    def set_id_table(self, id_table: Mapping[int, IdTableEntry]) -> None:  # noqa: B027
+        """The simulator's instance table of the step (only ORACLE detectors use it)."""
 
     @abstractmethod
-    def detect(self, frame: Frame) -> list[Detection]:
+    def detect(self, frame: CameraFrame) -> list[Detection]:
         """All instance predictions in ``frame`` (learned detectors read ``frame.rgb``)."""
+
+
+DETECTORS: Registry[Detector] = Registry('detector')
+"""The detectors by name; factories take the mapping node's parameters."""
 
 
 class OracleDetector(Detector):
@@ -27,6 +41,8 @@ class OracleDetector(Detector):
     One detection per visible instance id found in ``id_table`` with at least ``min_area``
     pixels; structure types (Floor, Wall, ...) are skipped unless ``include_structure``.
     """
+
+    needs_ground_truth = True
 
     def __init__(self, id_table: Mapping[int, IdTableEntry], min_area: int = 1,
                  include_structure: bool = False) -> None:
@@ -38,7 +54,7 @@ class OracleDetector(Detector):
         """Replace the instance table (e.g. after slicing created new instances)."""
         self._entries = {int(k): parse_entry(v) for k, v in id_table.items()}
 
-    def detect(self, frame: Frame) -> list[Detection]:
+    def detect(self, frame: CameraFrame) -> list[Detection]:
         if frame.instance_ids is None:
             raise ValueError('OracleDetector needs frame.instance_ids')
         ids = frame.instance_ids
@@ -53,3 +69,8 @@ class OracleDetector(Detector):
                 continue
             out.append(Detection(object_type, ids == uid, 1.0, object_id))
         return out
+
+
+@DETECTORS.register('oracle', 'ORACLE: ground-truth instance masks, confidence 1')
+def oracle_detector(settings: Any) -> Detector:
+    return OracleDetector({})

@@ -12,7 +12,7 @@ from collections.abc import Sequence
 from amslam_common.map_frame import MapPose
 
 from .local_predictor import MAX_FRAMES
-from .observations import Frame
+from .observations import CameraFrame
 
 
 class PoseFrameGrouper:
@@ -25,10 +25,10 @@ class PoseFrameGrouper:
     def __init__(self, max_frames: int = MAX_FRAMES) -> None:
         self.max_frames = max_frames
         self.pose: MapPose | None = None
-        self._frames: dict[int, Frame] = {}
+        self._frames: dict[int, CameraFrame] = {}
 
-    def add(self, map_pose: MapPose | Sequence[int], frame: Frame
-            ) -> tuple[MapPose, list[Frame]] | None:
+    def add(self, map_pose: MapPose | Sequence[int], frame: CameraFrame
+            ) -> tuple[MapPose, list[CameraFrame]] | None:
         """Add a frame taken at ``map_pose``.
 
         Returns ``(previous pose, its frames)`` when ``map_pose`` differs from the pose being
@@ -45,11 +45,11 @@ class PoseFrameGrouper:
             self._frames.pop(next(iter(self._frames)))
         return done
 
-    def current(self) -> list[Frame]:
+    def current(self) -> list[CameraFrame]:
         """Frames collected so far at the current pose (oldest first)."""
         return list(self._frames.values())
 
-    def flush(self) -> tuple[MapPose, list[Frame]] | None:
+    def flush(self) -> tuple[MapPose, list[CameraFrame]] | None:
         """Hand out the current group and start empty (None if nothing was collected)."""
         if self.pose is None or not self._frames:
             return None

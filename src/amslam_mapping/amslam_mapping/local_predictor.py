@@ -15,15 +15,17 @@ from __future__ import annotations
 from abc import ABC, abstractmethod
 from collections import OrderedDict
 from collections.abc import Mapping, Sequence
+from typing import Any
 
 import numpy as np
 
 from amslam_common.map_frame import CELL_SIZE_M
+from amslam_common.registry import Registry
 from amslam_common.vocabulary import MAP_CHANNELS, NAVIGABLE_CHANNEL, map_channel
 
 from .camera import CameraModel
 from .instance_table import IdTableEntry, types_of
-from .observations import Frame
+from .observations import CameraFrame
 
 LOCAL_DEPTH = 10
 """Rows of the local patch: the agent's row and 9 ahead."""
@@ -40,27 +42,39 @@ _Counts = tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]
 
 
 class LocalPredictor(ABC):
-    """Interface of the local map predictor (implemented by the learned CNN later)."""
+    """Interface of the local map predictor (implemented by the learned CNN later).
+
+    ``needs_ground_truth``: the predictor reads ``frame.depth_m`` / ``frame.instance_ids`` and
+    the instance table (an ORACLE); learned predictors read ``frame.rgb`` only.
+    """
 
     depth: int = LOCAL_DEPTH
     width: int = LOCAL_WIDTH
     n_channels: int = N_MAP_CHANNELS
+    needs_ground_truth: bool = False
+
+    def set_id_table(self, id_table: Mapping[int, IdTableEntry]) -> None:  # noqa: B027
+        """The simulator's instance table of the step (only ORACLE predictors use it)."""
 
     @abstractmethod
-    def predict(self, frames: Sequence[Frame]) -> np.ndarray:
+    def predict(self, frames: Sequence[CameraFrame]) -> np.ndarray:
         """Patch ``float32 [21, 10, 7]`` in [0, 1] from up to 3 frames taken at one (x, y, r).
 
         Each frame carries its own horizon; the frames are at different horizons.
         """
 
     @staticmethod
-    def check_frames(frames: Sequence[Frame]) -> None:
+    def check_frames(frames: Sequence[CameraFrame]) -> None:
         """Validate the predictor input (1..3 frames, distinct horizons)."""
         if not 1 <= len(frames) <= MAX_FRAMES:
             raise ValueError(f'1 to {MAX_FRAMES} frames expected, got {len(frames)}')
         horizons = [f.horizon_deg for f in frames]
         if len(set(horizons)) != len(horizons):
             raise ValueError(f'frames must be at distinct horizons, got {horizons}')
+
+
+LOCAL_PREDICTORS: Registry[LocalPredictor] = Registry('local_predictor')
+"""The local predictors by name; factories take the mapping node's parameters."""
 
 
 class OracleLocalPredictor(LocalPredictor):
@@ -92,6 +106,8 @@ class OracleLocalPredictor(LocalPredictor):
         camera: the camera model (defaults: 300 x 300, 60 deg, eye 1.5 m).
     """
 
+    needs_ground_truth = True
+
     def __init__(self, id_table: Mapping[int, IdTableEntry], camera: CameraModel | None = None,
                  floor_max_height_m: float = 0.1, obstacle_min_height_m: float = 0.1,
                  obstacle_max_height_m: float | None = None, min_floor_points: int = 1,
@@ -108,7 +124,7 @@ class OracleLocalPredictor(LocalPredictor):
         if not 0 <= fill_blind_rows < LOCAL_ANCHOR[0]:
             raise ValueError(f'fill_blind_rows must be in [0, {LOCAL_ANCHOR[0] - 1}]')
         self.fill_blind_rows = fill_blind_rows
-        self._counts: OrderedDict[int, tuple[Frame, _Counts]] = OrderedDict()
+        self._counts: OrderedDict[int, tuple[CameraFrame, _Counts]] = OrderedDict()
         self._rays: dict[int, tuple[np.ndarray, np.ndarray, np.ndarray]] = {}
         self._id_channel: dict[int, int | None] | None = None
         self.set_id_table(id_table)
@@ -145,7 +161,7 @@ class OracleLocalPredictor(LocalPredictor):
             self._rays[horizon_deg] = rays
         return rays
 
-    def predict(self, frames: Sequence[Frame]) -> np.ndarray:
+    def predict(self, frames: Sequence[CameraFrame]) -> np.ndarray:
         self.check_frames(frames)
         n_cells = self.depth * self.width
         floor = np.zeros(n_cells, dtype=np.int64)
@@ -176,7 +192,7 @@ class OracleLocalPredictor(LocalPredictor):
             blind = ~seen[i]
             nav[i, blind] = nav[i - 1, blind]
 
-    def _frame_counts(self, frame: Frame) -> _Counts:
+    def _frame_counts(self, frame: CameraFrame) -> _Counts:
         """Per-cell point counts of one frame (floor, obstacle, objects), memoised per frame.
 
         A frame is predicted once alone and again with the other frames of its pose (the
@@ -192,7 +208,7 @@ class OracleLocalPredictor(LocalPredictor):
             self._counts.popitem(last=False)
         return counts
 
-    def _count_points(self, frame: Frame) -> _Counts:
+    def _count_points(self, frame: CameraFrame) -> _Counts:
         """Per-cell counts of one frame's points, as CameraModel.backproject places them.
 
         Floor (height <= floor_max) and obstacle (obstacle_min < height <= obstacle_max)
@@ -226,3 +242,9 @@ class OracleLocalPredictor(LocalPredictor):
         objects = np.bincount(chan[is_obj] * n_cells + cell[is_obj],
                               minlength=(self.n_channels - 1) * n_cells)
         return floor, obstacle, objects, seen
+
+
+@LOCAL_PREDICTORS.register('oracle', 'ORACLE: ground-truth depth and instance ids projected')
+def oracle_local_predictor(settings: Any) -> LocalPredictor:
+    """The ORACLE predictor with the node's ``oracle_fill_blind_rows``."""
+    return OracleLocalPredictor({}, fill_blind_rows=int(settings.oracle_fill_blind_rows))

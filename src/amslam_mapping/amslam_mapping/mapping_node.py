@@ -14,41 +14,45 @@ explored area is marked at the episode's first frame and at the frames produced 
 exploration policy's own actions (``/amslam/exploration/cmd`` with ``injected`` false; the
 paper masks injected steps); every other frame only moves the agent marker.
 
-Parameters: ``local_predictor`` (``oracle``), ``detector`` (``oracle``), ``small_object_tau``
-(0.8), ``oracle_fill_blind_rows`` (1: the row right ahead of the agent, below the view at the
-zigzag's horizons, takes the navigability of the row beyond it where nothing was seen; see
-OracleLocalPredictor; 0 = strictly what the pixels show), ``timing_log_every`` (0: off; N: log
-the mean time per frame of each stage every N frames). The oracles read ground truth; sim_node
-must run with ``publish_ground_truth:=true``.
+The synchronisation of the frame topics is :class:`amslam_mapping.frame_sync.FrameSync` (a pure
+core); this node converts messages, calls it and the pipeline, and publishes.
+
+Parameters: :class:`MappingParameters` (``local_predictor`` and ``detector`` name entries of
+:data:`~amslam_mapping.local_predictor.LOCAL_PREDICTORS` and
+:data:`~amslam_mapping.detector.DETECTORS`). The oracles read ground truth; sim_node must then
+run with ``publish_ground_truth:=true``, and only then does this node subscribe to /sim/gt/*.
 """
 
 from __future__ import annotations
 
+from dataclasses import dataclass
 from typing import Any
 
 from nav_msgs.msg import OccupancyGrid
 from rclpy.node import Node
-from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from sensor_msgs.msg import Image
 from std_srvs.srv import Trigger
 
 from amslam_common.conversions import ImageFormatError, from_image_msg
-from amslam_common.episode_start import EpisodeStart
 from amslam_common.map_frame import WorldPose
+from amslam_common.params import declare_parameters, param
+from amslam_common.qos import LATCHED_QOS, STEP_QOS, latched_history
+from amslam_common.services import service_handler, topic_handler
 from amslam_common.spin import spin_node
 from amslam_common.stage_timer import StageTimer
-from amslam_mapping.detector import OracleDetector
-from amslam_mapping.local_predictor import OracleLocalPredictor
+from amslam_common.stamps import header_ns
+from amslam_mapping.detector import DETECTORS
+from amslam_mapping.frame_sync import NO_START, TABLES_KEPT, FrameSync, ReleasedFrame
+from amslam_mapping.local_predictor import LOCAL_PREDICTORS
 from amslam_mapping.map_messages import (
     explored_to_msg,
     occupancy_to_msg,
     semantic_map_to_msg,
     store_to_msg,
 )
-from amslam_mapping.observations import Frame
+from amslam_mapping.observations import CameraFrame
 from amslam_mapping.occupancy import observed_cells, occupancy_grid
 from amslam_mapping.pipeline import MappingPipeline
-from amslam_mapping.stamp_grouping import StampedHistory, StampGroup, StampGrouper, stamp_key
 from amslam_msgs.msg import (
     AgentState,
     ExplorationCommand,
@@ -58,22 +62,30 @@ from amslam_msgs.msg import (
     SmallObjectObservations,
 )
 
-STEP_QOS = QoSProfile(depth=50, reliability=ReliabilityPolicy.RELIABLE)
-LATCHED_QOS = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
-                         durability=DurabilityPolicy.TRANSIENT_LOCAL)
 RESET_SERVICE = '/amslam/mapping/reset'
-ORACLE = 'oracle'
-FRAME_STREAMS = ('rgb', 'state', 'depth', 'ids')
-MAX_WAIT_FRAMES = 10
+RGB_STREAMS = ('rgb', 'state')
+GROUND_TRUTH_STREAMS = ('depth', 'ids')
 # The latched table is published once per step: a deeper reader history keeps every step's
 # (a depth-1 reader keeps only the newest when several arrive between two callbacks).
-TABLE_QOS = QoSProfile(depth=50, reliability=ReliabilityPolicy.RELIABLE,
-                       durability=DurabilityPolicy.TRANSIENT_LOCAL)
-TABLES_KEPT = 64
+TABLE_QOS = latched_history(TABLES_KEPT)
 
 
-def _key(header: Any) -> int:
-    return stamp_key(header.stamp.sec, header.stamp.nanosec)
+@dataclass(frozen=True)
+class MappingParameters:
+    """mapping_node's parameters."""
+
+    local_predictor: str = param('oracle', 'the local-map predictor (registry LOCAL_PREDICTORS)',
+                                 choices=LOCAL_PREDICTORS.names)
+    detector: str = param('oracle', 'the instance detector (registry DETECTORS)',
+                          choices=DETECTORS.names)
+    small_object_tau: float = param(0.8, 'confidence a small-object mask needs to be stored',
+                                    low=0.0, high=1.0)
+    oracle_fill_blind_rows: int = param(
+        1, 'ORACLE predictor: rows right ahead of the agent, below the view at the zigzag\'s '
+        'horizons, that take the navigability of the row beyond where nothing was seen (0: '
+        'strictly what the pixels show)', low=0, high=8)
+    timing_log_every: int = param(0, 'log the mean time per frame of each stage every N frames '
+                                  '(0: off)', low=0, read_only=False)
 
 
 class MappingNode(Node):
@@ -81,39 +93,29 @@ class MappingNode(Node):
 
     def __init__(self, **node_kwargs: Any) -> None:
         super().__init__('mapping_node', **node_kwargs)
-        predictor = str(self.declare_parameter('local_predictor', ORACLE).value)
-        detector = str(self.declare_parameter('detector', ORACLE).value)
-        tau = float(self.declare_parameter('small_object_tau', 0.8).value)
-        fill = int(self.declare_parameter('oracle_fill_blind_rows', 1).value)
-        self.timing_every = int(self.declare_parameter('timing_log_every', 0).value)
+        self.params = declare_parameters(self, MappingParameters, on_change=self._on_params)
         self.timer = StageTimer('frame')
         self.ages = StageTimer('frame')
-        for name, value in (('local_predictor', predictor), ('detector', detector)):
-            if value != ORACLE:
-                raise ValueError(f"{name} '{value}' is not available (only 'oracle')")
-        if not 0.0 <= tau <= 1.0:
-            raise ValueError(f'small_object_tau must be in [0, 1], got {tau}')
-        self.predictor = OracleLocalPredictor({}, fill_blind_rows=fill)
-        self.detector = OracleDetector({})
-        self.pipeline = MappingPipeline(self.predictor, self.detector, tau=tau)
-        self.grouper = StampGrouper(FRAME_STREAMS)
-        self.tables = StampedHistory(keep=TABLES_KEPT)
-        self._table: dict[int, tuple[str, str]] | None = None
-        self._tables_per_step = False
-        self._waiting: list[StampGroup] = []
-        self.episode = EpisodeStart()
-        self._start_key = -1
-        self._commands: dict[int, tuple[str, bool]] = {}
-        self._seq_used: set[int] = set()
+        self.predictor = LOCAL_PREDICTORS.create(self.params.local_predictor, self.params)
+        self.detector = DETECTORS.create(self.params.detector, self.params)
+        self.ground_truth = self.predictor.needs_ground_truth or self.detector.needs_ground_truth
+        self.pipeline = MappingPipeline(self.predictor, self.detector,
+                                        tau=self.params.small_object_tau)
+        streams = RGB_STREAMS + (GROUND_TRUTH_STREAMS if self.ground_truth else ())
+        self.sync = FrameSync(streams, needs_tables=self.ground_truth)
         self._warned: set[str] = set()
         self._arrived: dict[str, int] = {}
         self._make_publishers()
         self._make_subscriptions()
         self.create_service(Trigger, RESET_SERVICE, self._on_reset)
         self.get_logger().info(
-            f'mapping_node ready: local_predictor={predictor} (ORACLE: ground-truth depth and '
-            f'instance ids, {fill} blind row(s) filled), detector={detector} (ORACLE: '
-            f'ground-truth masks), tau={tau}')
+            f'mapping_node ready: local_predictor={self.params.local_predictor} '
+            f'({LOCAL_PREDICTORS.note(self.params.local_predictor)}), detector='
+            f'{self.params.detector} ({DETECTORS.note(self.params.detector)}), '
+            f'tau={self.params.small_object_tau}')
+
+    def _on_params(self, params: MappingParameters) -> None:
+        self.params = params
 
     # -- set-up ---------------------------------------------------------------------------------
     def _make_publishers(self) -> None:
@@ -125,13 +127,15 @@ class MappingNode(Node):
                                                  '/amslam/small_objects', LATCHED_QOS)
 
     def _make_subscriptions(self) -> None:
-        for stream, topic in (('rgb', '/camera/image_raw'), ('depth', '/sim/gt/depth'),
-                              ('ids', '/sim/gt/instance_ids')):
+        images = [('rgb', '/camera/image_raw')]
+        if self.ground_truth:  # ORACLE parts only: a learned variant reads no ground truth
+            images += [('depth', '/sim/gt/depth'), ('ids', '/sim/gt/instance_ids')]
+            self.create_subscription(InstanceTable, '/sim/gt/instance_table', self._on_table,
+                                     TABLE_QOS)
+        for stream, topic in images:
             self.create_subscription(Image, topic, self._collector(stream), STEP_QOS)
         self.create_subscription(AgentState, '/amslam/agent_state', self._collector('state'),
                                  STEP_QOS)
-        self.create_subscription(InstanceTable, '/sim/gt/instance_table', self._on_table,
-                                 TABLE_QOS)
         self.create_subscription(ExplorationCommand, '/amslam/exploration/cmd', self._on_command,
                                  STEP_QOS)
 
@@ -141,24 +145,25 @@ class MappingNode(Node):
         return (self.get_clock().now().nanoseconds - stamp_ns) * 1e-9
 
     def _collector(self, stream: str) -> Any:
-        def on_message(msg: Any) -> None:
-            self._arrived[stream] = self._arrived.get(stream, 0) + 1
-            if self.timing_every > 0:
-                self.ages.add(f'{stream} arrived', self._age_s(_key(msg.header)))
-            if stream == 'state' and self._arrived['state'] >= 2 and not (
-                    self._arrived.get('depth') and self._arrived.get('ids')):
-                self._warn_once('no-gt', 'agent states arrive but no /sim/gt/depth or '
-                                '/sim/gt/instance_ids: the ORACLE predictor needs sim_node '
-                                'with publish_ground_truth:=true; no map is made until then')
-            result = self.grouper.add(stream, _key(msg.header), msg)
-            for stamp in result.dropped:
-                self._warn_once('dropped', f'frame {stamp} never became complete (got only '
-                                'some of rgb, agent state, GT depth, GT ids); is sim_node '
-                                'running with publish_ground_truth:=true? Skipping such frames.')
-            self._waiting.extend(result.ready)
-            self._drain()
-        return on_message
+        return lambda msg: self._on_stream(stream, msg)
 
+    @topic_handler
+    def _on_stream(self, stream: str, msg: Any) -> None:
+        self._arrived[stream] = self._arrived.get(stream, 0) + 1
+        if self.params.timing_log_every > 0:
+            self.ages.add(f'{stream} arrived', self._age_s(header_ns(msg)))
+        if self.ground_truth and stream == 'state' and self._arrived['state'] >= 2 and not (
+                self._arrived.get('depth') and self._arrived.get('ids')):
+            self._warn_once('no-gt', 'agent states arrive but no /sim/gt/depth or '
+                            '/sim/gt/instance_ids: the ORACLE predictor needs sim_node '
+                            'with publish_ground_truth:=true; no map is made until then')
+        for stamp in self.sync.add(stream, header_ns(msg), msg):
+            self._warn_once('dropped', f'frame {stamp} never became complete (got only '
+                            f'some of {", ".join(self.sync.streams)}); is sim_node running '
+                            'with publish_ground_truth:=true? Skipping such frames.')
+        self._drain()
+
+    @topic_handler
     def _on_table(self, msg: InstanceTable) -> None:
         n = len(msg.ids)
         if len(msg.object_ids) != n or len(msg.object_types) != n:
@@ -167,20 +172,18 @@ class MappingNode(Node):
             return
         table = {int(i): (oid, otype) for i, oid, otype in
                  zip(msg.ids, msg.object_ids, msg.object_types, strict=True)}
-        self.tables.add(_key(msg.header), table)
+        self.sync.add_table(header_ns(msg), table)
         self._drain()
 
+    @topic_handler
     def _on_command(self, msg: ExplorationCommand) -> None:
-        self._commands[int(msg.seq)] = (msg.action, not msg.injected)
+        self.sync.add_command(int(msg.seq), msg.action, bool(msg.injected))
         self._drain()
 
+    @service_handler
     def _on_reset(self, _: Trigger.Request, response: Trigger.Response) -> Trigger.Response:
         self.pipeline.reset()
-        self.grouper.clear()
-        self._waiting.clear()
-        self.episode.reset()
-        self._commands.clear()
-        self._seq_used.clear()
+        self.sync.reset()
         response.success = True
         response.message = 'map cleared; the next agent state with step_count 0 starts the map'
         self.get_logger().info(response.message)
@@ -188,111 +191,67 @@ class MappingNode(Node):
 
     # -- per frame ------------------------------------------------------------------------------
     def _drain(self) -> None:
-        """Process released frames in order. A frame waits (for at most MAX_WAIT_FRAMES frames
-        behind it) for its instance table (a new episode's first frame: one of this episode;
-        once sim_node is seen to publish one per step: the one of its stamp, or any later one)
-        and, when it answers an exploration command, for that command (topics are not ordered
-        among each other: the frame may overtake the command)."""
-        while self._waiting:
-            group = self._waiting[0]
-            ready = self._table_ready(group) and self._command_ready(group)
-            if not ready and len(self._waiting) <= MAX_WAIT_FRAMES:
-                return
-            self._waiting.pop(0)
+        """Map the frames the synchronisation releases, in order."""
+        for frame in self.sync.release():
             try:
-                self._process(group)
+                self._process(frame)
             except (ImageFormatError, ValueError) as err:
-                self.get_logger().error(f'frame {group.stamp} skipped: {err}')
+                self.get_logger().error(f'frame {frame.stamp} skipped: {err}')
 
-    def _table_ready(self, group: StampGroup) -> bool:
-        state = group.items['state']
-        if self.episode.starts_episode(state.step_count):
-            return self.tables.latest(group.stamp, self._start_key) is not None
-        if self._tables_per_step and self.tables.newest_stamp() < group.stamp:
-            return False  # its own table is still on its way
-        return self.tables.latest(group.stamp) is not None
-
-    def _command_ready(self, group: StampGroup) -> bool:
-        seq = int(group.items['state'].command_seq)
-        return seq <= 0 or seq in self._seq_used or seq in self._commands
-
-    def _process(self, group: StampGroup) -> None:
-        state: AgentState = group.items['state']
-        world = WorldPose(float(state.x), float(state.y), int(state.rotation))
-        had_start = self.episode.start is not None
-        if self.episode.update(int(state.step_count), world):
-            self._begin_episode(group.stamp, had_start)
-        if self.episode.start is None:
-            self._warn_once('no-start', 'frames before the first agent state with step_count 0 '
-                            'are skipped (waiting for an episode start)')
+    def _process(self, released: ReleasedFrame) -> None:
+        if released.new_episode:
+            self._begin_episode(released)
+        if released.skip == NO_START:
+            self._warn_once(released.skip, released.skip)
+            return
+        if released.skip:
+            self.get_logger().error(f'frame {released.stamp} skipped: {released.skip}')
             return
         timer = self.timer
         with timer('table'):
-            self._use_table(group.stamp)
-            if self.tables.latest(group.stamp, group.stamp - 1) is not None:
-                self._tables_per_step = True
+            if released.table_changed and released.table is not None:
+                self.predictor.set_id_table(released.table)
+                self.detector.set_id_table(released.table)
+        state: AgentState = released.items['state']
         with timer('decode'):
-            frame = self._frame(group, state)
-        pose = self.episode.to_map(world)
+            frame = self._frame(released, state)
+        pose = released.pose
+        assert pose is not None  # set on every frame that is not skipped
+        world = WorldPose(float(state.x), float(state.y), int(state.rotation))
         with timer('observe'):
             self.pipeline.observe(frame, pose, world, step=int(state.step_count))
         with timer('explored'):
-            if self._marks_explored(state):
+            if released.marks_explored:
                 self.pipeline.mark_explored(pose)
             else:
                 self.pipeline.explored.set_pose(pose)
         self._publish(state.header.stamp)
         timer.count()
-        self.ages.add('at publication', self._age_s(group.stamp))
+        self.ages.add('at publication', self._age_s(released.stamp))
         self.ages.count()
-        if self.timing_every > 0 and timer.units >= self.timing_every:
+        every = self.params.timing_log_every
+        if every > 0 and timer.units >= every:
             self.get_logger().info(f'timing {timer.report()}; age of the step (since its stamp) '
                                    f'{self.ages.report(total=False)}')
 
-    def _begin_episode(self, stamp: int, had_start: bool) -> None:
-        if had_start:
+    def _begin_episode(self, released: ReleasedFrame) -> None:
+        if released.unannounced:
             self.get_logger().warning('a new episode started without /amslam/mapping/reset: '
                                       'starting a new map')
         self.pipeline.reset()
-        self._seq_used.clear()
-        self._start_key = stamp
-        self.get_logger().info(f'map started at world pose {tuple(self.episode.start)}')
+        self.get_logger().info(f'map started at world pose {tuple(self.sync.episode.start)}')
 
-    def _use_table(self, stamp: int) -> None:
-        """The instance table of the frame's step; the oracles only see it when it changed
-        (sim_node publishes one per step; a new one drops the predictor's memoised counts)."""
-        table = self.tables.latest(stamp)
-        if table is None:
-            raise ValueError('no instance table received yet (/sim/gt/instance_table)')
-        if table != self._table:
-            self.predictor.set_id_table(table)
-            self.detector.set_id_table(table)
-            self._table = table
-
-    @staticmethod
-    def _frame(group: StampGroup, state: AgentState) -> Frame:
-        rgb = from_image_msg(group.items['rgb'], 'rgb8')
-        depth = from_image_msg(group.items['depth'], '32FC1')
-        ids = from_image_msg(group.items['ids'], '32SC1')
+    def _frame(self, released: ReleasedFrame, state: AgentState) -> CameraFrame:
+        items = released.items
+        rgb = from_image_msg(items['rgb'], 'rgb8')
+        if not self.ground_truth:
+            return CameraFrame(int(state.horizon), rgb)
+        depth = from_image_msg(items['depth'], '32FC1')
+        ids = from_image_msg(items['ids'], '32SC1')
         if not rgb.shape[:2] == depth.shape == ids.shape:
             raise ValueError(f'image sizes differ: rgb {rgb.shape[:2]}, depth {depth.shape}, '
                              f'ids {ids.shape}')
-        return Frame(int(state.horizon), rgb, depth, ids)
-
-    def _marks_explored(self, state: AgentState) -> bool:
-        """The episode's first frame, and the frame answering a policy (not injected) command.
-
-        /sim/step frames carry the last command's seq again: only the first frame with a seq,
-        and only if it did that command's action, answers it (a Stop gets no frame at all).
-        """
-        if state.step_count == 0:
-            return True
-        seq = int(state.command_seq)
-        if seq <= 0 or seq in self._seq_used:
-            return False
-        self._seq_used.add(seq)
-        action, by_policy = self._commands.get(seq, ('', False))
-        return by_policy and action == state.last_action
+        return CameraFrame(int(state.horizon), rgb, depth, ids)
 
     def _publish(self, stamp: Any) -> None:
         timer = self.timer

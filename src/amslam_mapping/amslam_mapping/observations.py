@@ -8,7 +8,7 @@ import numpy as np
 
 
 @dataclass
-class Frame:
+class CameraFrame:
     """One camera observation.
 
     Attributes:

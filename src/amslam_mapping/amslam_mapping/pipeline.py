@@ -25,7 +25,7 @@ from .explored_area import ExploredArea
 from .frame_grouping import PoseFrameGrouper
 from .local_predictor import LocalPredictor
 from .neural_slam import SemanticMap
-from .observations import Detection, Frame
+from .observations import CameraFrame, Detection
 from .small_objects import DEFAULT_TAU, SmallObjectStore
 
 
@@ -70,7 +70,7 @@ class MappingPipeline:
             raise ValueError('give map_pose, or world_pose with start_world_pose set')
         return world_to_map(world_pose, self.start_world_pose)
 
-    def observe(self, frame: Frame, map_pose: MapPose | Sequence[int] | None = None,
+    def observe(self, frame: CameraFrame, map_pose: MapPose | Sequence[int] | None = None,
                 world_pose: WorldPose | None = None, step: int | None = None
                 ) -> list[Detection]:
         """Feed one frame; returns its detections (empty without a detector)."""
@@ -85,7 +85,7 @@ class MappingPipeline:
         self.n_frames += 1
         return detections
 
-    def _predict(self, pose: MapPose, frames: list[Frame]) -> None:
+    def _predict(self, pose: MapPose, frames: list[CameraFrame]) -> None:
         self.semantic_map.update(pose, self.predictor.predict(frames))
 
     def current_map(self) -> SemanticMap:

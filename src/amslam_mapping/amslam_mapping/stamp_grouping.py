@@ -1,5 +1,7 @@
 """Grouping the messages of one simulator step by their exact stamp (for mapping_node).
 
+Stamps are integers (:func:`amslam_common.stamps.stamp_ns`).
+
 The simulator publishes every message of a step with the same ``header.stamp`` (strictly
 increasing from step to step). Messages of different topics may arrive in any order, so a
 consumer collects them per stamp and handles a step once every required stream has delivered.
@@ -14,11 +16,6 @@ from __future__ import annotations
 from collections.abc import Iterable
 from dataclasses import dataclass, field
 from typing import Any
-
-
-def stamp_key(sec: int, nanosec: int) -> int:
-    """A ``builtin_interfaces/Time`` as one integer (nanoseconds), for exact matching."""
-    return int(sec) * 1_000_000_000 + int(nanosec)
 
 
 @dataclass

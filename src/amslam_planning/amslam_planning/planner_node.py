@@ -16,29 +16,33 @@ least as new as the request's ``map_stamp`` (the caller's latest step; the plann
 - UNKNOWN_CLASS: the target (or container) is not an object class;
 - NOT_OBSERVED: no evidence of the target or its container;
 - NO_PATH: evidence, but no reachable place to stand;
-- START_BLOCKED: no path because the start pose is boxed in on the map.
+- START_BLOCKED: no path because the start pose is boxed in on the map;
+- INTERNAL: an unexpected exception (a bug; the traceback is in the node's log).
 
-Parameters: ``use_object_map_waypoints``, ``use_instance_mask_waypoints``, ``use_backup_steps``
-(the Table 4 ablation switches, all true), ``map_wait_s`` (2.0).
+The codes are the constants of ``amslam_msgs/srv/PlanToObject``. Parameters:
+:class:`PlannerParameters`.
 """
 
 from __future__ import annotations
 
 import threading
 import time
+from dataclasses import dataclass
 from typing import Any
 
 from rclpy.callback_groups import MutuallyExclusiveCallbackGroup
 from rclpy.node import Node
-from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 
 from amslam_common.episode_start import EpisodeStart
 from amslam_common.map_frame import GRID_SIZE, MapPose, WorldPose, normalize_rotation
+from amslam_common.params import declare_parameters, param
+from amslam_common.qos import LATCHED_QOS, STEP_QOS
+from amslam_common.services import service_handler, topic_handler
 from amslam_common.spin import spin_node
+from amslam_common.stamps import header_ns, stamp_ns
 from amslam_mapping.map_messages import MapMessageError, semantic_map_from_msg, store_from_msg
 from amslam_mapping.neural_slam import SemanticMap
 from amslam_mapping.small_objects import SmallObjectStore
-from amslam_mapping.stamp_grouping import stamp_key
 from amslam_msgs.msg import AgentState, SmallObjectObservations
 from amslam_msgs.msg import SemanticMap as SemanticMapMsg
 from amslam_msgs.msg import Waypoint as WaypointMsg
@@ -47,11 +51,21 @@ from amslam_planning.errors import NoPathError, NotObservedError, UnknownClassEr
 from amslam_planning.online_planner import OnlinePlanner, free_cells, start_boxed_in
 from amslam_planning.waypoints import Waypoint, WaypointConfig, WaypointGenerator
 
-STEP_QOS = QoSProfile(depth=50, reliability=ReliabilityPolicy.RELIABLE)
-LATCHED_QOS = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
-                         durability=DurabilityPolicy.TRANSIENT_LOCAL)
 SERVICE = '/amslam/plan_to_object'
 NO_CONTAINER = ('', 'None', 'none')
+Codes = PlanToObject.Response
+
+
+@dataclass(frozen=True)
+class PlannerParameters:
+    """planner_node's parameters: the paper's Table 4 switches (all on) and the map wait."""
+
+    use_object_map_waypoints: bool = param(True, 'waypoints from the object map (Table 4)')
+    use_instance_mask_waypoints: bool = param(True, 'waypoints from small-object instance masks '
+                                              '(Table 4)')
+    use_backup_steps: bool = param(True, 'back-up steps 3 / 2 / 1 from the object (Table 4)')
+    map_wait_s: float = param(2.0, 'seconds to wait for a map as new as the request\'s '
+                              'map_stamp', low=0.0, read_only=False)
 
 
 class PlanRequestError(ValueError):
@@ -67,12 +81,11 @@ class PlannerNode(Node):
 
     def __init__(self, **node_kwargs: Any) -> None:
         super().__init__('planner_node', **node_kwargs)
-        self.config = WaypointConfig(
-            use_object_map=bool(self.declare_parameter('use_object_map_waypoints', True).value),
-            use_instance_masks=bool(
-                self.declare_parameter('use_instance_mask_waypoints', True).value),
-            use_backup=bool(self.declare_parameter('use_backup_steps', True).value))
-        self.map_wait_s = float(self.declare_parameter('map_wait_s', 2.0).value)
+        self.params = declare_parameters(self, PlannerParameters, on_change=self._on_params)
+        p = self.params
+        self.config = WaypointConfig(use_object_map=p.use_object_map_waypoints,
+                                     use_instance_masks=p.use_instance_mask_waypoints,
+                                     use_backup=p.use_backup_steps)
         self._lock = threading.Condition()
         self._map: SemanticMap | None = None
         self._map_key = -1
@@ -94,7 +107,11 @@ class PlannerNode(Node):
             f'planner_node ready: object-map waypoints {c.use_object_map}, instance-mask '
             f'waypoints {c.use_instance_masks}, back-up steps {c.use_backup}')
 
+    def _on_params(self, params: PlannerParameters) -> None:
+        self.params = params
+
     # -- topics ---------------------------------------------------------------------------------
+    @topic_handler
     def _on_map(self, msg: SemanticMapMsg) -> None:
         try:
             semantic_map = semantic_map_from_msg(msg)
@@ -102,10 +119,10 @@ class PlannerNode(Node):
             self.get_logger().error(f'semantic map ignored: {err}')
             return
         with self._lock:
-            self._map, self._map_key = semantic_map, stamp_key(msg.header.stamp.sec,
-                                                               msg.header.stamp.nanosec)
+            self._map, self._map_key = semantic_map, header_ns(msg)
             self._lock.notify_all()
 
+    @topic_handler
     def _on_objects(self, msg: SmallObjectObservations) -> None:
         try:
             store = store_from_msg(msg)
@@ -115,6 +132,7 @@ class PlannerNode(Node):
         with self._lock:
             self._store = store
 
+    @topic_handler
     def _on_state(self, msg: AgentState) -> None:
         world = WorldPose(float(msg.x), float(msg.y), int(msg.rotation))
         with self._lock:
@@ -123,20 +141,16 @@ class PlannerNode(Node):
             if self._episode.start is not None:
                 pose = self._episode.to_map(world)
                 self._visited.add((pose.row, pose.col))
-            self._state_key = max(self._state_key,
-                                  stamp_key(msg.header.stamp.sec, msg.header.stamp.nanosec))
+            self._state_key = max(self._state_key, header_ns(msg))
 
     # -- service --------------------------------------------------------------------------------
+    @service_handler
     def _on_plan(self, request: PlanToObject.Request,
                  response: PlanToObject.Response) -> PlanToObject.Response:
         try:
             self._plan(request, response)
         except PlanRequestError as err:
             response.success, response.error_code, response.message = False, err.code, str(err)
-        except Exception as err:  # keep serving whatever one request does
-            self.get_logger().error(f'planning failed: {err!r}')
-            response.success, response.error_code = False, 'NO_PATH'
-            response.message = f'internal error: {err!r}'
         if not response.success:
             self.get_logger().info(f'plan to {request.target!r}: {response.error_code}: '
                                    f'{response.message}')
@@ -145,25 +159,25 @@ class PlannerNode(Node):
     def _plan(self, request: PlanToObject.Request, response: PlanToObject.Response) -> None:
         target = request.target.strip()
         if not target:
-            raise PlanRequestError('BAD_REQUEST', 'empty target')
+            raise PlanRequestError(Codes.BAD_REQUEST, 'empty target')
         container = None if request.container.strip() in NO_CONTAINER else (
             request.container.strip())
         start = self._start_pose(request)
         blocked = blocked_transitions(request)
         semantic_map, store, visited = self._snapshot(
-            stamp_key(request.map_stamp.sec, request.map_stamp.nanosec))
+            stamp_ns(request.map_stamp))
         planner = OnlinePlanner(WaypointGenerator(semantic_map, store, self.config))
         try:
             plan = planner.plan(target, container, start, visited=visited, blocked=blocked)
         except UnknownClassError as err:
-            raise PlanRequestError('UNKNOWN_CLASS', str(err)) from err
+            raise PlanRequestError(Codes.UNKNOWN_CLASS, str(err)) from err
         except NotObservedError as err:
-            raise PlanRequestError('NOT_OBSERVED', str(err)) from err
+            raise PlanRequestError(Codes.NOT_OBSERVED, str(err)) from err
         except NoPathError as err:
             if start_boxed_in(free_cells(semantic_map.navigable(), visited), start, blocked):
-                raise PlanRequestError('START_BLOCKED', f'the start pose {tuple(start)} is '
+                raise PlanRequestError(Codes.START_BLOCKED, f'the start pose {tuple(start)} is '
                                        f'boxed in on the map ({err})') from err
-            raise PlanRequestError('NO_PATH', str(err)) from err
+            raise PlanRequestError(Codes.NO_PATH, str(err)) from err
         response.success, response.error_code = True, ''
         response.waypoint = waypoint_msg(plan.waypoint)
         response.actions = list(plan.actions)
@@ -177,9 +191,9 @@ class PlannerNode(Node):
         try:
             rot = normalize_rotation(request.start_rotation)
         except ValueError as err:
-            raise PlanRequestError('BAD_REQUEST', f'start rotation: {err}') from err
+            raise PlanRequestError(Codes.BAD_REQUEST, f'start rotation: {err}') from err
         if not (0 <= row < GRID_SIZE and 0 <= col < GRID_SIZE):
-            raise PlanRequestError('BAD_REQUEST', f'start cell ({row}, {col}) is off the '
+            raise PlanRequestError(Codes.BAD_REQUEST, f'start cell ({row}, {col}) is off the '
                                    f'{GRID_SIZE} x {GRID_SIZE} map')
         return MapPose(row, col, rot)
 
@@ -187,7 +201,8 @@ class PlannerNode(Node):
                   ) -> tuple[SemanticMap, SmallObjectStore, set[tuple[int, int]]]:
         """The map of stamp ``min_key`` or later (waiting up to map_wait_s; MAP_TIMEOUT), the
         sightings, and the cells visited up to that step (those known by then)."""
-        deadline = time.monotonic() + self.map_wait_s
+        wait_s = self.params.map_wait_s
+        deadline = time.monotonic() + wait_s
         with self._lock:
             while self._map is None or self._map_key < min_key or self._state_key < min_key:
                 remaining = deadline - time.monotonic()
@@ -196,8 +211,8 @@ class PlannerNode(Node):
                 self._lock.wait(remaining)
             if self._map is None or self._map_key < min_key:
                 have = 'no map' if self._map is None else f'the latest map is {self._map_key} ns'
-                raise PlanRequestError('MAP_TIMEOUT', f'no semantic map of stamp {min_key} ns '
-                                       f'or later within {self.map_wait_s:.1f} s ({have}; is '
+                raise PlanRequestError(Codes.MAP_TIMEOUT, f'no semantic map of stamp {min_key} ns '
+                                       f'or later within {wait_s:.1f} s ({have}; is '
                                        'mapping_node running?)')
             return self._map, self._store, set(self._visited)
 
@@ -208,13 +223,13 @@ def blocked_transitions(request: PlanToObject.Request) -> set[tuple[int, int, in
     rows, cols, rots = (list(request.blocked_rows), list(request.blocked_cols),
                         list(request.blocked_rotations))
     if not len(rows) == len(cols) == len(rots):
-        raise PlanRequestError('BAD_REQUEST', f'blocked_rows/cols/rotations have lengths '
+        raise PlanRequestError(Codes.BAD_REQUEST, f'blocked_rows/cols/rotations have lengths '
                                f'{len(rows)}/{len(cols)}/{len(rots)}')
     try:
         return {(int(r), int(c), normalize_rotation(int(rot)))
                 for r, c, rot in zip(rows, cols, rots, strict=True)}
     except ValueError as err:
-        raise PlanRequestError('BAD_REQUEST', f'blocked rotation: {err}') from err
+        raise PlanRequestError(Codes.BAD_REQUEST, f'blocked rotation: {err}') from err
 
 
 def waypoint_msg(wp: Waypoint) -> WaypointMsg:

@@ -12,7 +12,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from amslam_sim.benchmark import goals
 from amslam_sim.benchmark import registry as benchmark
+from amslam_sim.benchmark.goals import GoalStatus
 from amslam_sim.benchmark.registry import SubgoalSpec, TaskSpec
 from amslam_sim.errors import SimError
 from amslam_sim.simulator import Observation, SimConfig, Simulator, StepResult
@@ -22,13 +24,6 @@ from amslam_sim.world.scene import Pose
 
 class SessionError(ValueError):
     """A request sim_node refuses (with the reason); nothing changed."""
-
-
-@dataclass(frozen=True)
-class GoalStatus:
-    success: bool
-    met: int
-    total: int
 
 
 @dataclass(frozen=True)
@@ -87,10 +82,7 @@ class EpisodeSession:
 
     def evaluate(self) -> GoalStatus:
         """ALFRED's goal conditions of the current task in the current state."""
-        from amslam_sim.benchmark import goals
-
-        status = goals.evaluate(self.sim, self._require_task())
-        return GoalStatus(status.met == status.total, status.met, status.total)
+        return goals.evaluate(self.sim, self._require_task())
 
     # -- oracle queries (ground truth: only oracle variants may use them) -------------------------
     def gt_subgoals(self) -> tuple[SubgoalSpec, ...]:

@@ -9,16 +9,19 @@ state last (docs/graph.md).
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass
 from typing import Any
 
 from geometry_msgs.msg import Quaternion
 from nav_msgs.msg import Odometry
 from rclpy.node import Node
-from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from rclpy.time import Time
 from sensor_msgs.msg import CameraInfo, Image
 
 from amslam_common.conversions import ImageFormatError, mask_from_msg, to_image_msg
+from amslam_common.params import declare_parameters, param
+from amslam_common.qos import LATCHED_QOS, STEP_QOS
+from amslam_common.services import service_handler, topic_handler
 from amslam_common.spin import spin_node
 from amslam_msgs.msg import AgentState, ExplorationCommand, InstanceTable, Subgoal, Task
 from amslam_msgs.srv import Evaluate, ExpertNavigation, GetObjectMask, GetSubgoals, Reset, Step
@@ -27,9 +30,20 @@ from amslam_sim.session import EpisodeSession, SessionError
 from amslam_sim.simulator import SimConfig
 from amslam_sim.world.agent import AgentState as SimAgentState
 
-STEP_QOS = QoSProfile(depth=50, reliability=ReliabilityPolicy.RELIABLE)
-LATCHED_QOS = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
-                         durability=DurabilityPolicy.TRANSIENT_LOCAL)
+
+@dataclass(frozen=True)
+class SimParameters:
+    """sim_node's parameters (all read-only: they shape the topics and services it offers)."""
+
+    image_width: int = param(300, 'camera image width in pixels', low=16, high=2048)
+    image_height: int = param(300, 'camera image height in pixels', low=16, high=2048)
+    publish_ground_truth: bool = param(
+        False, 'publish ORACLE topics /sim/gt/depth, /sim/gt/instance_ids, /sim/gt/instance_table')
+    oracle_services: bool = param(
+        True, 'offer the ORACLE services /sim/gt/subgoals, /sim/gt/object_mask, '
+        '/sim/gt/expert_navigation')
+    publish_topdown: bool = param(False, 'with publish_ground_truth: the ORACLE top-down view '
+                                  '/sim/gt/topdown after every step')
 
 
 def task_msg(task: TaskSpec) -> Task:
@@ -59,12 +73,12 @@ class SimNode(Node):
 
     def __init__(self) -> None:
         super().__init__('sim_node')
-        width = self.declare_parameter('image_width', 300).value
-        height = self.declare_parameter('image_height', 300).value
-        self.publish_gt = bool(self.declare_parameter('publish_ground_truth', False).value)
-        self.oracle = bool(self.declare_parameter('oracle_services', True).value)
-        self.publish_topdown = bool(self.declare_parameter('publish_topdown', False).value)
-        self.session = EpisodeSession(SimConfig(width=int(width), height=int(height)))
+        self.params = declare_parameters(self, SimParameters)
+        width, height = self.params.image_width, self.params.image_height
+        self.publish_gt = self.params.publish_ground_truth
+        self.oracle = self.params.oracle_services
+        self.publish_topdown = self.params.publish_topdown
+        self.session = EpisodeSession(SimConfig(width=width, height=height))
         self._last_stamp_ns = 0
         self._last_seq = 0
         self._make_publishers()
@@ -96,6 +110,7 @@ class SimNode(Node):
                 self.pub_topdown = self.create_publisher(Image, '/sim/gt/topdown', STEP_QOS)
 
     # -- services -------------------------------------------------------------------------------
+    @service_handler
     def on_reset(self, request: Reset.Request, response: Reset.Response) -> Reset.Response:
         try:
             task = self.session.reset(request.split, int(request.index), int(request.seed))
@@ -110,6 +125,7 @@ class SimNode(Node):
         self._publish_frame('Reset', True, response.message, 0)
         return response
 
+    @service_handler
     def on_step(self, request: Step.Request, response: Step.Response) -> Step.Response:
         ok, message, state = self._execute(request.action, request.mask, seq=0)
         response.success, response.message = ok, message
@@ -117,6 +133,7 @@ class SimNode(Node):
             response.state = state
         return response
 
+    @topic_handler
     def on_command(self, msg: ExplorationCommand) -> None:
         if msg.seq <= self._last_seq:
             self.get_logger().warning(f'ignoring exploration command seq {msg.seq} '
@@ -144,6 +161,7 @@ class SimNode(Node):
         state = self._publish_frame(action, result.success, result.message, seq)
         return result.success, result.message, state
 
+    @service_handler
     def on_evaluate(self, _: Evaluate.Request, response: Evaluate.Response) -> Evaluate.Response:
         try:
             status = self.session.evaluate()
@@ -159,6 +177,7 @@ class SimNode(Node):
         response.expert_steps = task.expert_steps if task is not None else 0
         return response
 
+    @service_handler
     def on_subgoals(self, _: GetSubgoals.Request,
                     response: GetSubgoals.Response) -> GetSubgoals.Response:
         try:
@@ -174,6 +193,7 @@ class SimNode(Node):
                              for s in subgoals]
         return response
 
+    @service_handler
     def on_object_mask(self, request: GetObjectMask.Request,
                        response: GetObjectMask.Response) -> GetObjectMask.Response:
         try:
@@ -185,6 +205,7 @@ class SimNode(Node):
         response.mask = to_image_msg(found.mask.astype('uint8') * 255, 'mono8')
         return response
 
+    @service_handler
     def on_expert(self, request: ExpertNavigation.Request,
                   response: ExpertNavigation.Response) -> ExpertNavigation.Response:
         try:

@@ -22,10 +22,9 @@ import numpy as np
 
 from amslam_common.objects import KNIFE_TYPES, SLICED_INTO, ObjectKind
 from amslam_sim.actions.placement import find_placement, put
-from amslam_sim.render.renderer import Frame
+from amslam_sim.render.renderer import RenderedFrame
 from amslam_sim.world.catalogue import accepts, door_sweep_cells
-from amslam_sim.world.geometry import GRID_M, Box, heading
-from amslam_sim.world.geometry import Frame as LocalFrame
+from amslam_sim.world.geometry import GRID_M, Box, FurnitureFrame, heading
 from amslam_sim.world.scene import Scene, SceneObject
 from amslam_sim.world.shapes import GAP, block
 
@@ -50,7 +49,7 @@ class Context:
     """What an interaction sees: the world, the current frame and the agent."""
 
     scene: Scene
-    frame: Frame
+    frame: RenderedFrame
     agent_xy: tuple[float, float]
     held: str | None
     visibility_m: float
@@ -281,7 +280,7 @@ def slice_object(ctx: Context, obj: SceneObject) -> Outcome:
     table = scene.rules.sliced_into or SLICED_INTO
     piece_type, n = table.get(obj.object_type, SLICED_INTO[obj.object_type])
     for k, box in enumerate(_piece_boxes(obj.closed_bbox, n, piece_type)):
-        built = block(LocalFrame(box.lo[0], box.lo[1], box.hi[0], box.hi[1], 0), box.lo[2],
+        built = block(FurnitureFrame(box.lo[0], box.lo[1], box.hi[0], box.hi[1], 0), box.lo[2],
                       box.size[2], object_type=piece_type)
         piece = SceneObject(f'{obj.object_id}|{piece_type}_{k}', piece_type, shape=built.shape,
                             parent=obj.parent, is_heated=obj.is_heated, is_cooled=obj.is_cooled,

@@ -13,7 +13,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from amslam_sim.world.geometry import Box, Frame, Surface, Vec3
+from amslam_sim.world.geometry import Box, FurnitureFrame, Surface, Vec3
 from amslam_sim.world.scene import Scene, SceneObject
 from amslam_sim.world.shapes import build
 
@@ -143,7 +143,8 @@ def find_placement(scene: Scene, receptacle: SceneObject, size: Vec3,
 def put(scene: Scene, obj: SceneObject, receptacle: SceneObject, spot: Placement) -> None:
     """Move ``obj`` (and what it holds) to ``spot`` on ``receptacle``; rebuilds its shape."""
     old = obj.closed_bbox
-    built = build(obj.object_type, Frame(*spot.footprint, facing_deg=0), spot.z, spot.size[2])
+    frame = FurnitureFrame(*spot.footprint, facing_deg=0)
+    built = build(obj.object_type, frame, spot.z, spot.size[2])
     old_base = (old.centre[0], old.centre[1], old.lo[2])
     delta = (spot.x - old_base[0], spot.y - old_base[1], spot.z - old_base[2])
     for child in scene.descendants(obj.object_id):

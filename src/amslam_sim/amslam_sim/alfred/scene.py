@@ -27,8 +27,7 @@ from amslam_sim.alfred.spec import (
     parent_spec,
 )
 from amslam_sim.alfred.templates import template
-from amslam_sim.world.geometry import GRID_M, Box, Surface, heading
-from amslam_sim.world.geometry import Frame as LocalFrame
+from amslam_sim.world.geometry import GRID_M, Box, FurnitureFrame, Surface, heading
 from amslam_sim.world.scene import Pose, Scene, SceneObject
 from amslam_sim.world.scene_builder import SceneBuilder, floor_grid, make_object
 from amslam_sim.world.shapes import GAP, block
@@ -86,7 +85,7 @@ def _table_top(spec: FixedSpec) -> SceneObject:
 
 def _bed(spec: FixedSpec) -> SceneObject:
     r, f = spec.rect, spec.facing_deg
-    frame = LocalFrame(*r, facing_deg=f)
+    frame = FurnitureFrame(*r, facing_deg=f)
     w, d, top = frame.width, frame.depth, spec.level
     boxes = [frame.box(0, w, 0, d - 0.08 - GAP, 0.0, top),
              frame.box(0, w, d - 0.08, d, 0.0, max(spec.height, top + 0.3))]
@@ -98,7 +97,7 @@ def _bed(spec: FixedSpec) -> SceneObject:
 def _toilet(spec: FixedSpec) -> SceneObject:
     """Bowl and seat at the front; the tank, whose lid holds things, behind the anchor."""
     r, f = spec.rect, spec.facing_deg
-    frame = LocalFrame(*r, facing_deg=f)
+    frame = FurnitureFrame(*r, facing_deg=f)
     w, d, top = frame.width, frame.depth, spec.level
     di, dj = heading(f)
     ahead = (r[2] if di > 0 else r[0] if di < 0 else r[3] if dj > 0 else r[1])
@@ -147,7 +146,7 @@ def fixed_object(spec: FixedSpec, specs: dict[str, FixedSpec]) -> SceneObject:
         obj = make_object(t, spec.rect, spec.z0, spec.height, facing_deg=spec.facing_deg,
                           blocks_floor=blocks, **_options(spec))
     except ValueError:  # too small for the class's shape: one box
-        built = block(LocalFrame(*spec.rect, facing_deg=spec.facing_deg), spec.z0, spec.height,
+        built = block(FurnitureFrame(*spec.rect, facing_deg=spec.facing_deg), spec.z0, spec.height,
                       object_type=t)
         obj = SceneObject(spec.object_id, t, shape=built.shape, surfaces=built.surfaces,
                           facing_deg=spec.facing_deg, blocks_floor=blocks)

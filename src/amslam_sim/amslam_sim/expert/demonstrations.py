@@ -409,7 +409,7 @@ def _assemble(steps: Sequence[PlanStep], records: list[Recorded],
 
 
 @dataclass(frozen=True)
-class NavigationPlan:
+class ExpertNavigation:
     """The expert's navigation to a subgoal's interaction pose (possibly perturbed)."""
 
     success: bool
@@ -529,32 +529,32 @@ def perturb(field: DistanceField, goal: Pose, displacement_cells: int,
 
 def navigation_to_subgoal(sim: Simulator, task: TaskSpec, subgoal_index: int,
                           displacement_cells: int = 0, random_horizon: bool = False,
-                          seed: int = 0, probe: PoseProbe | None = None) -> NavigationPlan:
+                          seed: int = 0, probe: PoseProbe | None = None) -> ExpertNavigation:
     """The expert's navigation actions from the simulator's CURRENT state to the interaction
     pose of navigation subgoal ``subgoal_index`` (the pose from which the next subgoal's first
     interaction succeeds), optionally perturbed. The simulator is not changed."""
     subgoals = task.subgoals
     if not 0 <= subgoal_index < len(subgoals):
-        return NavigationPlan(False, f'subgoal index {subgoal_index} out of range '
+        return ExpertNavigation(False, f'subgoal index {subgoal_index} out of range '
                                      f'(0..{len(subgoals) - 1})')
     if subgoals[subgoal_index].type != GOTO:
-        return NavigationPlan(False, f'subgoal {subgoal_index} is '
+        return ExpertNavigation(False, f'subgoal {subgoal_index} is '
                                      f'{subgoals[subgoal_index].type}, not {GOTO}')
     if subgoal_index + 1 >= len(subgoals):
-        return NavigationPlan(False, f'subgoal {subgoal_index} is the last one')
+        return ExpertNavigation(False, f'subgoal {subgoal_index} is the last one')
     prims = first_primitive(sim, subgoals[subgoal_index + 1])
     if not prims:
-        return NavigationPlan(False, f'no object for subgoal {subgoal_index + 1} '
+        return ExpertNavigation(False, f'no object for subgoal {subgoal_index + 1} '
                                      f'({subgoals[subgoal_index + 1].target}) in the scene')
     field = distance_field(sim)
     found = interaction_pose(sim, prims, probe, field)
     if found is None:
-        return NavigationPlan(False, f'no interaction pose for {prims[0][0]} {prims[0][1]}')
+        return ExpertNavigation(False, f'no interaction pose for {prims[0][0]} {prims[0][1]}')
     goal, (action, oid) = found
     rng = np.random.default_rng(seed)
     final = perturb(field, goal, displacement_cells, random_horizon, rng)
     actions = path_actions(field, sim.state.horizon_deg, final)
-    return NavigationPlan(True, 'ok', tuple(actions), final, goal, action, oid)
+    return ExpertNavigation(True, 'ok', tuple(actions), final, goal, action, oid)
 
 
 # ---------------------------------------------------------------------------------------------

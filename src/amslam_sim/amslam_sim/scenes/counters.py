@@ -12,7 +12,7 @@ import numpy as np
 
 from amslam_sim.scenes.furnish import Furnisher, Placed
 from amslam_sim.scenes.layout import WALLS
-from amslam_sim.world.geometry import GRID_M, Frame
+from amslam_sim.world.geometry import GRID_M, FurnitureFrame
 from amslam_sim.world.scene import SceneObject
 from amslam_sim.world.shapes import GAP
 
@@ -66,7 +66,7 @@ def _fill_module(fur: Furnisher, counter: Placed, depth_m: float, height: float,
         stove(fur, counter, a0, a1, height)
 
 
-def _sub(frame: Frame, a0: float, a1: float, d0: float, d1: float) -> tuple[float, ...]:
+def _sub(frame: FurnitureFrame, a0: float, a1: float, d0: float, d1: float) -> tuple[float, ...]:
     b = frame.box(a0, a1, d0, d1, 0, 0)
     return b.lo[0], b.lo[1], b.hi[0], b.hi[1]
 
@@ -77,8 +77,8 @@ def _cabinet(fur: Furnisher, counter: Placed, a0: float, a1: float, depth_m: flo
     return fur.b.add('Cabinet', fp, 0.0, height - 0.04 - GAP, counter.facing_deg)
 
 
-def drawer_stack(fur: Furnisher, frame: Frame, a0: float, a1: float, z_lo: float, z_hi: float,
-                 n: int, depth_m: float = 0.45) -> list[SceneObject]:
+def drawer_stack(fur: Furnisher, frame: FurnitureFrame, a0: float, a1: float, z_lo: float,
+                 z_hi: float, n: int, depth_m: float = 0.45) -> list[SceneObject]:
     """``n`` Drawers stacked between z_lo and z_hi in front of a solid body (frame = the body's)."""
     step = (z_hi - z_lo) / n
     fp = _sub(frame, a0 + 0.01, a1 - 0.01, 0.0, depth_m)

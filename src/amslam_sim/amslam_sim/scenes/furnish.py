@@ -13,7 +13,7 @@ import numpy as np
 from amslam_common.objects import kind
 from amslam_sim.scenes.layout import WALL_FACING, WALLS, CellRect, FloorPlan
 from amslam_sim.world.catalogue import door_sweep_cells
-from amslam_sim.world.geometry import GRID_M, Frame
+from amslam_sim.world.geometry import GRID_M, FurnitureFrame
 from amslam_sim.world.scene import SceneObject
 from amslam_sim.world.scene_builder import SceneBuilder
 
@@ -33,8 +33,8 @@ class Placed:
     t: int = 0
 
     @property
-    def frame(self) -> Frame:
-        return Frame(*self.rect.footprint, facing_deg=self.facing_deg)
+    def frame(self) -> FurnitureFrame:
+        return FurnitureFrame(*self.rect.footprint, facing_deg=self.facing_deg)
 
 
 def keep_rows(object_type: str) -> int:

@@ -112,7 +112,7 @@ def heading(rotation_deg: int) -> tuple[int, int]:
 
 
 @dataclass(frozen=True)
-class Frame:
+class FurnitureFrame:
     """Maps furniture-local boxes (a, d, z) into the world for one footprint and facing."""
 
     x0: float

@@ -17,7 +17,7 @@ from collections.abc import Mapping
 import numpy as np
 
 from amslam_common.objects import kind
-from amslam_sim.world.geometry import GRID_M, HALF_CELL_M, Box, Frame
+from amslam_sim.world.geometry import GRID_M, HALF_CELL_M, Box, FurnitureFrame
 from amslam_sim.world.scene import Pose, Scene, SceneObject, Shell
 from amslam_sim.world.shapes import build
 
@@ -58,7 +58,7 @@ def make_object(object_type: str, footprint: Footprint, z0: float = 0.0,
     avoids the ids in ``taken``."""
     k = kind(object_type)
     h = k.size[2] if height is None else height
-    built = build(object_type, Frame(*footprint, facing_deg=facing_deg), z0, h, **options)
+    built = build(object_type, FurnitureFrame(*footprint, facing_deg=facing_deg), z0, h, **options)
     block = k.floor_standing and parent is None if blocks_floor is None else blocks_floor
     box = Box.of(footprint[0], footprint[1], z0, footprint[2], footprint[3], z0 + h)
     obj = SceneObject(

@@ -1,4 +1,4 @@
-"""Box shapes of every object type, built in the furniture-local frame of :class:`Frame`.
+"""Box shapes of every object type, built in the furniture-local frame of :class:`FurnitureFrame`.
 
 A builder gets the frame (footprint + facing), the base height ``z0`` and the height ``h`` in
 metres and returns a :class:`Built`: boxes drawn closed, boxes drawn open, receptacle surfaces
@@ -17,7 +17,7 @@ from dataclasses import dataclass, field
 
 from amslam_common.objects import kind
 from amslam_sim.world.catalogue import door_sweep_cells
-from amslam_sim.world.geometry import GRID_M, Box, Frame, Surface, Vec3
+from amslam_sim.world.geometry import GRID_M, Box, FurnitureFrame, Surface, Vec3
 
 GAP = 0.005  # metres between faces that would otherwise touch
 PANEL = 0.02  # thickness of cabinet panels and doors
@@ -43,7 +43,7 @@ _SINK_IN = {'Bowl': 0.4, 'Pot': 0.35, 'Cup': 0.5, 'Mug': 0.5, 'Pan': 0.4, 'Toast
             'GarbageCan': 0.1}
 
 
-def block(f: Frame, z0: float, h: float, object_type: str = '', **_: object) -> Built:
+def block(f: FurnitureFrame, z0: float, h: float, object_type: str = '', **_: object) -> Built:
     """One solid box; receptacles get a surface on top (or sunk in, for bowls, cups...)."""
     shape = [f.box(0, f.width, 0, f.depth, z0, z0 + h)]
     surfaces = []
@@ -53,7 +53,7 @@ def block(f: Frame, z0: float, h: float, object_type: str = '', **_: object) -> 
     return Built(shape, surfaces=surfaces)
 
 
-def box_container(f: Frame, z0: float, h: float, **_: object) -> Built:
+def box_container(f: FurnitureFrame, z0: float, h: float, **_: object) -> Built:
     """A cardboard Box: solid when closed; walls, bottom and a lid at the back when open."""
     w, d, t = f.width, f.depth, 0.01
     walls = _hollow(f, z0, h, t, t)
@@ -62,7 +62,7 @@ def box_container(f: Frame, z0: float, h: float, **_: object) -> Built:
     return Built([f.box(0, w, 0, d, z0, z0 + h)], [*walls, lid], [inner])
 
 
-def _hollow(f: Frame, z0: float, h: float, wall: float, bottom: float,
+def _hollow(f: FurnitureFrame, z0: float, h: float, wall: float, bottom: float,
             d0: float = 0.0) -> list[Box]:
     """Bottom slab and four walls of an open-topped container occupying depth [d0, D]."""
     w, d = f.width, f.depth
@@ -74,18 +74,18 @@ def _hollow(f: Frame, z0: float, h: float, wall: float, bottom: float,
     ]
 
 
-def basin(f: Frame, z0: float, h: float, wall: float = 0.02, bottom: float = 0.02,
+def basin(f: FurnitureFrame, z0: float, h: float, wall: float = 0.02, bottom: float = 0.02,
           **_: object) -> Built:
     """Open-topped container (SinkBasin, BathtubBasin, GarbageCan, LaundryHamper)."""
     inner = f.surface(wall, f.width - wall, wall, f.depth - wall, z0 + bottom)
     return Built(_hollow(f, z0, h, wall, bottom), surfaces=[inner])
 
 
-def bathtub(f: Frame, z0: float, h: float, **_: object) -> Built:
+def bathtub(f: FurnitureFrame, z0: float, h: float, **_: object) -> Built:
     return basin(f, z0, h, wall=0.08, bottom=0.1)
 
 
-def bin_(f: Frame, z0: float, h: float, **_: object) -> Built:
+def bin_(f: FurnitureFrame, z0: float, h: float, **_: object) -> Built:
     return basin(f, z0, h, wall=0.015, bottom=0.03)
 
 
@@ -93,21 +93,22 @@ def bin_(f: Frame, z0: float, h: float, **_: object) -> Built:
 # Tables, seats, beds
 
 
-def _legs(f: Frame, z0: float, z1: float, t: float = 0.05, inset: float = 0.02) -> list[Box]:
+def _legs(f: FurnitureFrame, z0: float, z1: float, t: float = 0.05,
+          inset: float = 0.02) -> list[Box]:
     w, d = f.width, f.depth
     spots = [(inset, inset), (w - inset - t, inset), (inset, d - inset - t),
              (w - inset - t, d - inset - t)]
     return [f.box(a, a + t, b, b + t, z0, z1) for a, b in spots]
 
 
-def table(f: Frame, z0: float, h: float, **_: object) -> Built:
+def table(f: FurnitureFrame, z0: float, h: float, **_: object) -> Built:
     """Top slab on four legs (DiningTable, CoffeeTable, SideTable)."""
     top = f.box(0, f.width, 0, f.depth, z0 + h - 0.04, z0 + h)
     surface = f.surface(0.02, f.width - 0.02, 0.02, f.depth - 0.02, z0 + h)
     return Built([top, *_legs(f, z0, z0 + h - 0.04)], surfaces=[surface])
 
 
-def desk(f: Frame, z0: float, h: float, **_: object) -> Built:
+def desk(f: FurnitureFrame, z0: float, h: float, **_: object) -> Built:
     """Top slab on two side panels."""
     w, d = f.width, f.depth
     top = f.box(0, w, 0, d, z0 + h - 0.04, z0 + h)
@@ -117,7 +118,7 @@ def desk(f: Frame, z0: float, h: float, **_: object) -> Built:
     return Built([top, *sides], surfaces=[surface])
 
 
-def seat(f: Frame, z0: float, h: float, seat_h: float = 0.42, back: float = 0.22,
+def seat(f: FurnitureFrame, z0: float, h: float, seat_h: float = 0.42, back: float = 0.22,
          arm: float = 0.15, **_: object) -> Built:
     """Sofa / ArmChair: base, backrest at the back, two arms."""
     w, d = f.width, f.depth
@@ -129,15 +130,15 @@ def seat(f: Frame, z0: float, h: float, seat_h: float = 0.42, back: float = 0.22
     return Built(boxes, surfaces=[surface])
 
 
-def chair(f: Frame, z0: float, h: float, **_: object) -> Built:
+def chair(f: FurnitureFrame, z0: float, h: float, **_: object) -> Built:
     w, d = f.width, f.depth
     seat_box = f.box(0, w, 0, d, z0 + 0.42, z0 + 0.46)
     back = f.box(0, w, d - 0.05, d, z0 + 0.46 + GAP, z0 + h)
     return Built([seat_box, back, *_legs(f, z0, z0 + 0.42, t=0.04, inset=0.01)])
 
 
-def bed(f: Frame, z0: float, h: float, **_: object) -> Built:
-    """Frame, mattress and a headboard at the back (the foot end is the front)."""
+def bed(f: FurnitureFrame, z0: float, h: float, **_: object) -> Built:
+    """FurnitureFrame, mattress and a headboard at the back (the foot end is the front)."""
     w, d = f.width, f.depth
     boxes = [f.box(0, w, 0, d - 0.08 - GAP, z0, z0 + 0.3),
              f.box(0.03, w - 0.03, 0.03, d - 0.1, z0 + 0.3 + GAP, z0 + 0.52),
@@ -146,7 +147,7 @@ def bed(f: Frame, z0: float, h: float, **_: object) -> Built:
     return Built(boxes, surfaces=[surface])
 
 
-def cart(f: Frame, z0: float, h: float, **_: object) -> Built:
+def cart(f: FurnitureFrame, z0: float, h: float, **_: object) -> Built:
     """Two shelves on four posts."""
     w, d = f.width, f.depth
     low, top = z0 + 0.25, z0 + h - 0.02
@@ -158,7 +159,7 @@ def cart(f: Frame, z0: float, h: float, **_: object) -> Built:
     return Built([*slabs, *posts], surfaces=surfaces)
 
 
-def toilet(f: Frame, z0: float, h: float, **_: object) -> Built:
+def toilet(f: FurnitureFrame, z0: float, h: float, **_: object) -> Built:
     w, d = f.width, f.depth
     tank_d = 0.2
     boxes = [f.box(w / 2 - 0.12, w / 2 + 0.12, 0.12, d - tank_d - GAP, z0, z0 + 0.38),
@@ -173,8 +174,8 @@ def toilet(f: Frame, z0: float, h: float, **_: object) -> Built:
 # Storage: counters, dressers, shelves, cabinets, drawers, fridges, safes, microwaves
 
 
-def counter(f: Frame, z0: float, h: float, base: tuple[tuple[float, float], ...] | None = None,
-            **_: object) -> Built:
+def counter(f: FurnitureFrame, z0: float, h: float,
+            base: tuple[tuple[float, float], ...] | None = None, **_: object) -> Built:
     """CounterTop: a top slab over solid base segments (lateral ranges); gaps hold cabinets."""
     w, d = f.width, f.depth
     segments = ((0.0, w),) if base is None else base
@@ -185,14 +186,14 @@ def counter(f: Frame, z0: float, h: float, base: tuple[tuple[float, float], ...]
     return Built(boxes, surfaces=[surface])
 
 
-def dresser(f: Frame, z0: float, h: float, **_: object) -> Built:
+def dresser(f: FurnitureFrame, z0: float, h: float, **_: object) -> Built:
     w, d = f.width, f.depth
     boxes = [f.box(0, w, 0.03, d, z0, z0 + h - 0.04 - GAP),
              f.box(0, w, 0, d, z0 + h - 0.04, z0 + h)]
     return Built(boxes, surfaces=[f.surface(0.02, w - 0.02, 0.02, d - 0.02, z0 + h)])
 
 
-def shelf(f: Frame, z0: float, h: float, levels: int = 3, **_: object) -> Built:
+def shelf(f: FurnitureFrame, z0: float, h: float, levels: int = 3, **_: object) -> Built:
     """Bookshelf: two sides, a back, and ``levels`` shelf boards (the lowest near the floor)."""
     w, d, t = f.width, f.depth, 0.03
     heights = [z0 + 0.05 + k * (h - 0.08) / levels for k in range(levels)] + [z0 + h - t]
@@ -205,7 +206,8 @@ def shelf(f: Frame, z0: float, h: float, levels: int = 3, **_: object) -> Built:
     return Built(boxes, surfaces=surfaces)
 
 
-def _swing_doors(f: Frame, z0: float, z1: float, n: int, reach: float, d_front: float) -> list[Box]:
+def _swing_doors(f: FurnitureFrame, z0: float, z1: float, n: int, reach: float,
+                 d_front: float) -> list[Box]:
     """Open swing doors (n = 1 hinged left, 2 hinged at both sides) sticking out of the front."""
     w = f.width
     out = min(w / n - 0.01, reach)
@@ -215,7 +217,7 @@ def _swing_doors(f: Frame, z0: float, z1: float, n: int, reach: float, d_front: 
     return doors
 
 
-def _carcass(f: Frame, z0: float, h: float, bottom: float, d_front: float) -> list[Box]:
+def _carcass(f: FurnitureFrame, z0: float, h: float, bottom: float, d_front: float) -> list[Box]:
     """Back, sides, top and bottom panels of a box open at the front (d = d_front)."""
     w, d, t = f.width, f.depth, PANEL
     return [f.box(0, w, d - t, d, z0, z0 + h),
@@ -231,8 +233,9 @@ def _reach(object_type: str) -> float:
     return cells * GRID_M - 0.02 if cells else math.inf
 
 
-def cabinet(f: Frame, z0: float, h: float, doors: int | None = None, object_type: str = 'Cabinet',
-            bottom: float = 0.06, shelves: tuple[float, ...] = (), **_: object) -> Built:
+def cabinet(f: FurnitureFrame, z0: float, h: float, doors: int | None = None,
+            object_type: str = 'Cabinet', bottom: float = 0.06,
+            shelves: tuple[float, ...] = (), **_: object) -> Built:
     """Openable box with swing doors: Cabinet, Fridge, Safe, Microwave.
 
     ``shelves`` are extra board heights above z0 (fridge shelves). Contents stand on the bottom and
@@ -253,23 +256,23 @@ def cabinet(f: Frame, z0: float, h: float, doors: int | None = None, object_type
     return Built(closed, opened, surfaces)
 
 
-def fridge(f: Frame, z0: float, h: float, **_: object) -> Built:
+def fridge(f: FurnitureFrame, z0: float, h: float, **_: object) -> Built:
     return cabinet(f, z0, h, doors=2, object_type='Fridge', bottom=0.12,
                    shelves=(0.65 * h / 1.8, 1.15 * h / 1.8))
 
 
-def safe(f: Frame, z0: float, h: float, **_: object) -> Built:
+def safe(f: FurnitureFrame, z0: float, h: float, **_: object) -> Built:
     return cabinet(f, z0, h, doors=2, object_type='Safe', bottom=0.04)
 
 
-def microwave(f: Frame, z0: float, h: float, **_: object) -> Built:
+def microwave(f: FurnitureFrame, z0: float, h: float, **_: object) -> Built:
     return cabinet(f, z0, h, doors=1, object_type='Microwave', bottom=0.02)
 
 
 DRAWER_SLIDE_M = 0.23
 
 
-def drawer(f: Frame, z0: float, h: float, **_: object) -> Built:
+def drawer(f: FurnitureFrame, z0: float, h: float, **_: object) -> Built:
     """A drawer: a solid block when closed; a low tray slid out by DRAWER_SLIDE_M when open.
 
     Contents stand on the part of the tray that comes out (``open_shift`` moves them), behind a
@@ -290,12 +293,12 @@ def drawer(f: Frame, z0: float, h: float, **_: object) -> Built:
 # Appliances, fixtures, decor
 
 
-def burner(f: Frame, z0: float, h: float, **_: object) -> Built:
+def burner(f: FurnitureFrame, z0: float, h: float, **_: object) -> Built:
     return Built([f.box(0, f.width, 0, f.depth, z0, z0 + h)],
                  surfaces=[f.surface(0, f.width, 0, f.depth, z0 + h)])
 
 
-def coffee_machine(f: Frame, z0: float, h: float, **_: object) -> Built:
+def coffee_machine(f: FurnitureFrame, z0: float, h: float, **_: object) -> Built:
     w, d = f.width, f.depth
     boxes = [f.box(0, w, 0, d, z0, z0 + 0.03),
              f.box(0, w, 0.55 * d, d, z0 + 0.03 + GAP, z0 + h),
@@ -304,14 +307,14 @@ def coffee_machine(f: Frame, z0: float, h: float, **_: object) -> Built:
     return Built(boxes, surfaces=[surface])
 
 
-def faucet(f: Frame, z0: float, h: float, **_: object) -> Built:
+def faucet(f: FurnitureFrame, z0: float, h: float, **_: object) -> Built:
     """Post at the back and a spout reaching forward at the top."""
     w, d = f.width, f.depth
     return Built([f.box(0, w, d - 0.05, d, z0, z0 + h - 0.04 - GAP),
                   f.box(0, w, 0, d, z0 + h - 0.04, z0 + h)])
 
 
-def lamp(f: Frame, z0: float, h: float, **_: object) -> Built:
+def lamp(f: FurnitureFrame, z0: float, h: float, **_: object) -> Built:
     """Base, pole and shade (DeskLamp, FloorLamp)."""
     w, d = f.width, f.depth
     pole = 0.03 if h < 1.0 else 0.04
@@ -325,19 +328,19 @@ def lamp(f: Frame, z0: float, h: float, **_: object) -> Built:
     ])
 
 
-def television(f: Frame, z0: float, h: float, **_: object) -> Built:
+def television(f: FurnitureFrame, z0: float, h: float, **_: object) -> Built:
     w, d = f.width, f.depth
     return Built([f.box(0.35 * w, 0.65 * w, 0, d, z0, z0 + 0.06),
                   f.box(0, w, 0.02, d - 0.02, z0 + 0.06 + GAP, z0 + h)])
 
 
-def house_plant(f: Frame, z0: float, h: float, **_: object) -> Built:
+def house_plant(f: FurnitureFrame, z0: float, h: float, **_: object) -> Built:
     w, d = f.width, f.depth
     return Built([f.box(0.2 * w, 0.8 * w, 0.2 * d, 0.8 * d, z0, z0 + 0.35 * h),
                   f.box(0, w, 0, d, z0 + 0.35 * h + GAP, z0 + h)])
 
 
-def wall_bar(f: Frame, z0: float, h: float, **_: object) -> Built:
+def wall_bar(f: FurnitureFrame, z0: float, h: float, **_: object) -> Built:
     """Towel holders and hangers: a bar away from the wall; things hang on top of it."""
     w, d = f.width, f.depth
     return Built([f.box(0, w, 0, d, z0, z0 + h)], surfaces=[f.surface(0, w, 0, d, z0 + h)])
@@ -356,7 +359,7 @@ BUILDERS: dict[str, Builder] = {
 }
 
 
-def build(object_type: str, f: Frame, z0: float, h: float, **options: object) -> Built:
+def build(object_type: str, f: FurnitureFrame, z0: float, h: float, **options: object) -> Built:
     """Shape of an object type in a frame; unknown types become one solid box."""
     kind(object_type)
     builder = BUILDERS.get(object_type, block)

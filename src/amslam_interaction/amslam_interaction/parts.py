@@ -1,0 +1,76 @@
+"""The execution phase's pluggable parts, chosen by name: subgoal sources, interaction policies
+and mask sources (no rclpy).
+
+Each entry is a factory taking the node's :class:`ExecutionWiring` (what the graph offers: the
+service calls that ORACLE or parser parts need) and registered with the services it calls
+(``services=...``), so that execution_node creates clients only for those: a learned
+configuration has no client of an ORACLE service. Adding a learned part is one class and one
+``register`` entry here.
+"""
+
+from __future__ import annotations
+
+from typing import Any, Protocol
+
+from amslam_common.registry import Registry
+
+from .interaction_policy import (
+    InteractionPolicy,
+    MaskReply,
+    MaskSource,
+    OracleInteractionPolicy,
+    OracleMaskSource,
+)
+from .subgoal_source import OracleSubgoalSource, ParserSubgoalSource, SubgoalSource
+
+GT_SUBGOALS = '/sim/gt/subgoals'
+GT_OBJECT_MASK = '/sim/gt/object_mask'
+GT_EXPERT_NAVIGATION = '/sim/gt/expert_navigation'
+PARSE_INSTRUCTION = '/amslam/parse_instruction'
+ORACLE_SERVICES = (GT_SUBGOALS, GT_OBJECT_MASK, GT_EXPERT_NAVIGATION)
+
+
+class ExecutionWiring(Protocol):
+    """The graph as the parts see it (execution_node implements it with service calls)."""
+
+    def fetch_subgoals(self) -> Any:
+        """ORACLE: the reply of /sim/gt/subgoals (``success``, ``message``, ``subgoals``)."""
+
+    def parse_instruction(self, text: str, following: str) -> Any:
+        """The reply of /amslam/parse_instruction for one instruction and the next."""
+
+    def fetch_oracle_mask(self, object_type: str, prefer_object_id: str) -> MaskReply:
+        """ORACLE: the ground-truth mask of a type in the current frame."""
+
+
+SUBGOAL_SOURCES: Registry[SubgoalSource] = Registry('subgoal_source')
+INTERACTION_POLICIES: Registry[InteractionPolicy] = Registry('interaction_policy')
+MASK_SOURCES: Registry[MaskSource] = Registry('mask_source')
+
+
+@SUBGOAL_SOURCES.register('oracle', "ORACLE: the expert's subgoals and targets",
+                          services=(GT_SUBGOALS,))
+def oracle_subgoals(wiring: ExecutionWiring) -> SubgoalSource:
+    return OracleSubgoalSource(wiring.fetch_subgoals)
+
+
+@SUBGOAL_SOURCES.register('parser', 'the learned subgoal and target object parsers, one '
+                          'instruction at a time', services=(PARSE_INSTRUCTION,))
+def parser_subgoals(wiring: ExecutionWiring) -> SubgoalSource:
+    return ParserSubgoalSource(wiring.parse_instruction)
+
+
+@INTERACTION_POLICIES.register('oracle', "ORACLE: ALFRED's expert decomposition of each "
+                               'interaction subgoal', services=())
+def oracle_interaction(wiring: ExecutionWiring) -> InteractionPolicy:
+    return OracleInteractionPolicy()
+
+
+@MASK_SOURCES.register('oracle', 'ORACLE: ground-truth instance masks', services=(GT_OBJECT_MASK,))
+def oracle_masks(wiring: ExecutionWiring) -> MaskSource:
+    return OracleMaskSource(wiring.fetch_oracle_mask)
+
+
+def services_of(registry: Registry[Any], name: str) -> tuple[str, ...]:
+    """The services the part ``name`` of ``registry`` calls."""
+    return tuple(registry.meta(name).get('services', ()))

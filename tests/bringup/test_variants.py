@@ -1,0 +1,56 @@
+"""Every variant sets only parameters its nodes declare, with values they accept."""
+
+from __future__ import annotations
+
+import importlib
+
+import pytest
+
+from amslam_bringup.variants import VARIANTS, variant
+from amslam_common.params import ParameterError, check_value, specs
+
+# node -> its typed parameters (module:class)
+NODE_PARAMETERS = {
+    'sim_node': 'amslam_sim.sim_node:SimParameters',
+    'mapping_node': 'amslam_mapping.mapping_node:MappingParameters',
+    'exploration_node': 'amslam_exploration.exploration_node:ExplorationParameters',
+    'planner_node': 'amslam_planning.planner_node:PlannerParameters',
+    'parser_node': 'amslam_interaction.parser_node:ParserParameters',
+    'execution_node': 'amslam_interaction.execution_node:ExecutionParameters',
+}
+
+
+def parameters_of(node: str) -> type:
+    module, name = NODE_PARAMETERS[node].split(':')
+    return getattr(importlib.import_module(module), name)  # type: ignore[no-any-return]
+
+
+@pytest.mark.parametrize('name', sorted(VARIANTS))
+@pytest.mark.parametrize('subgoals', ['oracle', 'parser'])
+def test_every_key_of_every_variant_is_declared_by_its_node(name: str, subgoals: str) -> None:
+    for node, overrides in variant(name, subgoals).overrides.items():
+        declared = specs(parameters_of(node))
+        unknown = sorted(set(overrides) - set(declared))
+        assert not unknown, f'{name}: {node} declares no {unknown}'
+        for key, value in overrides.items():
+            default, spec = declared[key]
+            check_value(key, value, default, spec)  # raises ParameterError when not allowed
+
+
+def test_a_typo_or_a_bad_choice_is_caught() -> None:
+    declared = specs(parameters_of('mapping_node'))
+    assert 'local_predictr' not in declared
+    default, spec = declared['local_predictor']
+    with pytest.raises(ParameterError, match="not one of: oracle"):
+        check_value('local_predictor', 'bogus', default, spec)
+
+
+def test_every_variant_names_its_oracle_parts() -> None:
+    for name in VARIANTS:
+        for subgoals in ('oracle', 'parser'):
+            v = variant(name, subgoals)
+            assert v.parts, name
+            oracle = [part for part, what in v.parts.items() if what.startswith('oracle')]
+            assert ('subgoals' in oracle) == (subgoals == 'oracle')
+            said = v.description.split('ORACLE: ', 1)
+            assert all(part in said[-1] for part in oracle) and (len(said) == 2) == bool(oracle)
