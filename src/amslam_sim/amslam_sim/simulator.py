@@ -24,8 +24,15 @@ import numpy as np
 from amslam_common.vocabulary import INTERACTION_ACTIONS, NAVIGATION_ACTIONS
 from amslam_sim.actions.interaction import Context, interact
 from amslam_sim.errors import SimError
+from amslam_sim.render.appearance import Appearance, add_sensor_noise, check_appearance
 from amslam_sim.render.drawlist import pack
-from amslam_sim.render.renderer import CameraConfig, CameraPose, Frame, PackedScene, Renderer
+from amslam_sim.render.renderer import (
+    CameraConfig,
+    CameraPose,
+    PackedScene,
+    RenderedFrame,
+    Renderer,
+)
 from amslam_sim.world import navigation
 from amslam_sim.world.agent import AgentPose, AgentState
 from amslam_sim.world.geometry import GRID_M, HALF_CELL_M
@@ -46,7 +53,11 @@ class StepError:
 
 @dataclass(frozen=True)
 class SimConfig:
-    """Simulator settings (the paper's / ALFRED's values as defaults)."""
+    """Simulator settings (the paper's / ALFRED's values as defaults).
+
+    ``appearance``: ``'varied'`` (materials per instance, per-scene light, sensor noise:
+    :mod:`amslam_sim.render.appearance`) or ``'flat'`` (one flat colour per type, no noise).
+    """
 
     width: int = 300
     height: int = 300
@@ -59,6 +70,10 @@ class SimConfig:
     horizon_min_deg: int = -30
     horizon_max_deg: int = 60
     horizon_step_deg: int = 15
+    appearance: str = 'varied'
+
+    def __post_init__(self) -> None:
+        check_appearance(self.appearance)
 
     @property
     def camera(self) -> CameraConfig:
@@ -196,17 +211,35 @@ class Simulator:
         return cache[name][1]
 
     # -- observations ---------------------------------------------------------------------------
-    def _packed(self) -> PackedScene:
-        return self._cached('pack', self.scene.version, lambda: pack(self.scene))
+    def appearance(self) -> Appearance | None:
+        """The episode's varied look (None with ``appearance='flat'``), a function of the
+        reset's (split, index, seed) and the scene's name."""
+        if self.config.appearance == 'flat' or self.info is None:
+            return None
+        i = self.info
+        return self._cached('appearance', (i.split, i.index, i.seed, i.name),
+                            lambda: Appearance.for_episode(i.split, i.index, i.seed, i.name))
 
-    def _frame(self) -> Frame:
+    def _packed(self) -> PackedScene:
+        return self._cached('pack', self.scene.version,
+                            lambda: pack(self.scene, self.appearance()))
+
+    def _frame(self) -> RenderedFrame:
         pose = self.camera_pose()
         return self._cached('frame', (self.scene.version, pose),
                             lambda: self.renderer.render(self._packed(), pose))
 
     def observe(self) -> Observation:
+        """The current frame; with the varied appearance its RGB carries sensor noise, fixed by
+        the episode (appearance seed) and the step count."""
         f = self._frame()
-        return Observation(f.rgb, f.depth, f.instance_ids)
+        look = self.appearance()
+        if look is None:
+            return Observation(f.rgb, f.depth, f.instance_ids)
+        steps = self._episode.steps
+        key = (self.scene.version, self.camera_pose(), steps)
+        rgb = self._cached('noisy', key, lambda: add_sensor_noise(f.rgb, look.seed, steps))
+        return Observation(rgb, f.depth, f.instance_ids)
 
     def instance_table(self) -> dict[int, InstanceInfo]:
         """Instance id -> (objectId, type) for every object of the scene (oracle use)."""

@@ -8,7 +8,10 @@ from __future__ import annotations
 
 import numpy as np
 
+from amslam_sim.render import textures
+from amslam_sim.render.appearance import Appearance, colour_rows, texture_rows
 from amslam_sim.render.renderer import PackedScene, colour_lut
+from amslam_sim.render.surface import SurfaceTables
 from amslam_sim.world.scene import Scene, SceneObject
 
 
@@ -34,23 +37,42 @@ def drawn_objects(scene: Scene) -> list[SceneObject]:
             if o.object_id not in shell and not is_hidden(scene, o)]
 
 
-def pack(scene: Scene) -> PackedScene:
-    """Arrays of every drawn box with its instance id, the shell and the colour table."""
+def pack(scene: Scene, look: Appearance | None = None) -> PackedScene:
+    """Arrays of every drawn box with its instance id, the shell and the colour table: flat
+    colours per type without ``look``, the varied appearance's materials and texture with it."""
     lo, hi, ids = [], [], []
-    for obj in drawn_objects(scene):
+    drawn = drawn_objects(scene)
+    for obj in drawn:
         for box in obj.boxes:
             lo.append(box.lo)
             hi.append(box.hi)
             ids.append(obj.instance_id)
-    shell_ids = np.array([scene.get(k).instance_id for k in shell_object_ids(scene)],
-                         dtype=np.int32)
+    shell = [scene.get(k) for k in shell_object_ids(scene)]
     types = {o.instance_id: o.object_type for o in scene.objects.values()}
-    return PackedScene(
+    packed = PackedScene(
         lo=np.array(lo, dtype=np.float64).reshape(-1, 3),
         hi=np.array(hi, dtype=np.float64).reshape(-1, 3),
         ids=np.array(ids, dtype=np.int32),
         shell_lo=np.array(scene.shell.bounds.lo, dtype=np.float64),
         shell_hi=np.array(scene.shell.bounds.hi, dtype=np.float64),
-        shell_ids=shell_ids,
-        lut=colour_lut(types),
+        shell_ids=np.array([o.instance_id for o in shell], dtype=np.int32),
+        lut=colour_lut(types) if look is None else np.zeros((0, 3), np.uint8),
     )
+    if look is not None:
+        n = max(types, default=0) + 1
+        packed.lut, packed.surface = varied_tables(packed, drawn + shell, look, n)
+    return packed
+
+
+def varied_tables(packed: PackedScene, objects: list[SceneObject], look: Appearance,
+                  n: int) -> tuple[np.ndarray, SurfaceTables]:
+    """The varied colour table (rows ``(6 i + f) * LEVELS + level``) and texture tables, for
+    instance ids < n, of the drawn ``objects`` (boxes and shell) of a packed scene. Texture
+    origins are the corners of the objects' drawn boxes (the room's for the shell), so the
+    texture moves with its object."""
+    corner = np.full((n, 3), np.inf)
+    np.minimum.at(corner, packed.ids, packed.lo)
+    corner[packed.shell_ids] = packed.shell_lo
+    materials = [(o.instance_id, look.material(o)) for o in objects]
+    packed_rows = texture_rows([(i, m, corner[i]) for i, m in materials], n)
+    return colour_rows(look, materials, n), SurfaceTables(packed_rows, textures.atlas())

@@ -16,11 +16,13 @@ from the room box, computed the same way over the whole image.
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass
 from functools import cached_property
 
 import numpy as np
 
+from amslam_sim.render.surface import Rays, SurfaceShader, SurfaceTables
 from amslam_sim.world.catalogue import colour
 
 # Faces: index 2 * axis + (1 if the outward normal points to +axis else 0).
@@ -66,7 +68,8 @@ class PackedScene:
     ``shell_lo``, ``shell_hi`` [3] bound the room interior; ``shell_ids`` [6] are the instance ids
     of its faces by face index (0: east wall, 1: west wall, 2: north wall, 3: south wall,
     4: ceiling, 5: floor). ``lut`` [(max_id + 1) * 6, 3] uint8 holds the shaded colour of each
-    (instance, face) pair.
+    (instance, face) pair; with ``surface`` (textured, the varied appearance) ``lut`` is
+    [(max_id + 1) * 6 * LEVELS, 3], the colour of texture level l at row ``(6 k + f) * LEVELS + l``.
     """
 
     lo: np.ndarray
@@ -76,23 +79,30 @@ class PackedScene:
     shell_hi: np.ndarray
     shell_ids: np.ndarray
     lut: np.ndarray
+    surface: SurfaceTables | None = None
 
 
 @dataclass
-class Frame:
-    """One rendered frame: ``rgb`` uint8 [H, W, 3], ``depth`` float32 [H, W] (planar, metres),
-    ``instance_ids`` int32 [H, W], ``face`` int8 [H, W] (face index of the hit), the camera
-    ``pose``, and (computed on first use) ``reach`` float32 [H, W]: horizontal distance (metres)
-    from the camera's vertical axis to each pixel's hit point, which is what AI2-THOR's
-    visibility distance limits. ``horizontal`` [H, W] is the horizontal ray length per metre of
-    planar depth."""
+class RenderedFrame:
+    """One rendered frame: ``depth`` float32 [H, W] (planar, metres), ``instance_ids`` int32
+    [H, W], ``face`` int8 [H, W] (face index of the hit), the camera ``pose``, and (computed on
+    first use) ``rgb`` uint8 [H, W, 3] (by ``shader``) and ``reach`` float32 [H, W]: horizontal
+    distance (metres) from the camera's vertical axis to each pixel's hit point, which is what
+    AI2-THOR's visibility distance limits. ``horizontal`` [H, W] is the horizontal ray length per
+    metre of planar depth."""
 
-    rgb: np.ndarray
     depth: np.ndarray
     instance_ids: np.ndarray
     face: np.ndarray
     pose: CameraPose | None = None
     horizontal: np.ndarray | None = None
+    shader: Callable[[RenderedFrame], np.ndarray] | None = None
+
+    @cached_property
+    def rgb(self) -> np.ndarray:
+        if self.shader is None:
+            raise ValueError('frame without a shader: no rgb')
+        return self.shader(self)
 
     @cached_property
     def reach(self) -> np.ndarray:
@@ -127,6 +137,8 @@ class Renderer:
         self.ray_norm = np.sqrt(1.0 + self.a[None, :] ** 2 + self.b[:, None] ** 2).astype(
             np.float32)
         self._horizontal: dict[float, np.ndarray] = {}
+        self._k6 = np.empty((config.height, config.width), np.int32)
+        self._surface = SurfaceShader(config.height, config.width)
 
     def horizontal_norm(self, horizon_deg: float) -> np.ndarray:
         """float32 [H, W]: horizontal length of each pixel's ray per unit of planar depth."""
@@ -161,8 +173,9 @@ class Renderer:
         return out
 
     # -- rendering ------------------------------------------------------------------------------
-    def render(self, scene: PackedScene, pose: CameraPose) -> Frame:
-        """Render depth, instance ids and shaded RGB."""
+    def render(self, scene: PackedScene, pose: CameraPose) -> RenderedFrame:
+        """Render depth and instance ids; the shaded RGB follows when the frame's ``rgb`` is
+        first read (visibility queries never pay for it)."""
         c, d_col, d_row, d_z = self._directions(pose)
         q = 1 - c
         o = np.array([pose.x, pose.y, pose.z])
@@ -173,8 +186,20 @@ class Renderer:
         if len(scene.ids):
             self._boxes(scene, o, c, q, inv_c, inv_q, inv_z, col_face, d_row, d_z,
                         depth, face, ids)
-        rgb = np.take(scene.lut, ids * 6 + face, axis=0)
-        return Frame(rgb, depth, ids, face, pose, self.horizontal_norm(pose.horizon_deg))
+        return RenderedFrame(depth, ids, face, pose, self.horizontal_norm(pose.horizon_deg),
+                             lambda frame: self.shade(scene, frame))
+
+    def shade(self, scene: PackedScene, frame: RenderedFrame) -> np.ndarray:
+        """uint8 [H, W, 3]: flat colour per (instance, face), or with ``scene.surface`` the
+        texture level of each hit point (in the object's frame) looked up per (instance, face)."""
+        k6 = np.multiply(frame.instance_ids, 6, out=self._k6)
+        k6 += frame.face
+        if scene.surface is not None and frame.pose is not None:
+            c, d_col, d_row, d_z = self._directions(frame.pose)
+            p = frame.pose
+            rays = Rays(c, d_col, d_row, d_z, (p.x, p.y, p.z))
+            k6 = self._surface.lut_rows(scene.surface, rays, frame.depth, frame.face, k6)
+        return np.take(scene.lut, k6, axis=0)
 
     def _shell(self, scene: PackedScene, o: np.ndarray, c: int, q: int, inv_c: np.ndarray,
                inv_q: np.ndarray, inv_z: np.ndarray, col_face: np.ndarray, d_row: np.ndarray,

@@ -1,16 +1,22 @@
 """Speed of step + render: ``python -m amslam_sim.tools.sim_speed [--steps N]`` prints JSON.
 
 Runs a fixed random navigation walk (MoveAhead / Rotate / Look, with the frame rendered after
-every step, as an agent would) in one train scene of each room type at 300x300 and 128x128,
-then measures how the cost grows when extra boxes are added to a scene.
+every step, as an agent would) in one train scene of each room type at 300x300 and 128x128, with
+the ``varied`` appearance (the default: materials, texture, lighting, sensor noise) and the
+``flat`` one, alternating between them in the same run so that both see the same machine load,
+then measures how the cost grows when extra boxes are added to a scene. The process is pinned to
+one CPU core (``cpu`` in the output) where the OS allows it.
 """
 
 from __future__ import annotations
 
 import argparse
 import json
+import os
 import platform
 import time
+from collections.abc import Iterator
+from contextlib import contextmanager
 
 import numpy as np
 
@@ -53,17 +59,52 @@ def walk_rate(sim: Simulator, steps: int, seed: int = 0) -> float:
     return steps / (time.perf_counter() - t0)
 
 
-def _fresh(size: int) -> Simulator:
-    cfg = SimConfig(width=size, height=size, max_steps=10**9, max_failures=10**9)
+APPEARANCES = ('varied', 'flat')
+ROUNDS = 2  # alternations of the appearances per scene
+
+
+def _fresh(size: int, appearance: str = 'varied') -> Simulator:
+    cfg = SimConfig(width=size, height=size, max_steps=10**9, max_failures=10**9,
+                    appearance=appearance)
     return Simulator(cfg)
 
 
-def rate_for_size(size: int, steps: int) -> dict[str, float]:
-    sim, rates = _fresh(size), {}
+def rate_for_size(size: int, steps: int) -> dict[str, dict[str, float]]:
+    """Steps/s per appearance and room type: each scene walked ``ROUNDS`` times per appearance,
+    alternating, ``steps / ROUNDS`` steps each (the rate is total steps over total time)."""
+    sims = {a: _fresh(size, a) for a in APPEARANCES}
+    rates: dict[str, dict[str, float]] = {a: {} for a in APPEARANCES}
+    per_round = max(1, steps // ROUNDS)
     for index in SCENES:
-        info = procedural.start(sim, 'train', index)
-        rates[info.room_type] = round(walk_rate(sim, steps), 1)
+        seconds = dict.fromkeys(APPEARANCES, 0.0)
+        for a in APPEARANCES:
+            room = procedural.start(sims[a], 'train', index).room_type
+        for k in range(ROUNDS):
+            for a in APPEARANCES:
+                seconds[a] += per_round / walk_rate(sims[a], per_round, seed=k)
+        for a in APPEARANCES:
+            rates[a][room] = round(ROUNDS * per_round / seconds[a], 1)
     return rates
+
+
+def _mean(rates: dict[str, float]) -> float:
+    return round(float(np.mean(list(rates.values()))), 1)
+
+
+@contextmanager
+def one_core() -> Iterator[int | None]:
+    """Pin this process to one CPU (the lowest allowed) while inside; yields its number, or None
+    where the OS does not support affinity. The previous affinity is restored on exit."""
+    if not hasattr(os, 'sched_setaffinity'):
+        yield None
+        return
+    before = os.sched_getaffinity(0)
+    cpu = min(before)
+    os.sched_setaffinity(0, {cpu})
+    try:
+        yield cpu
+    finally:
+        os.sched_setaffinity(0, before)
 
 
 def add_boxes(sim: Simulator, n: int, seed: int = 0) -> None:
@@ -92,13 +133,20 @@ def main(argv: list[str] | None = None) -> None:
     p = argparse.ArgumentParser(description=__doc__)
     p.add_argument('--steps', type=int, default=300, help='steps per scene and size')
     args = p.parse_args(argv)
-    r300, r128 = rate_for_size(300, args.steps), rate_for_size(128, args.steps)
+    with one_core() as cpu:
+        r300, r128 = rate_for_size(300, args.steps), rate_for_size(128, args.steps)
+        scaled = scaling(300, args.steps // 2)
+    v300, f300 = _mean(r300['varied']), _mean(r300['flat'])
+    v128, f128 = _mean(r128['varied']), _mean(r128['flat'])
     print(json.dumps({
-        'steps_per_s_300': round(float(np.mean(list(r300.values()))), 1),
-        'steps_per_s_128': round(float(np.mean(list(r128.values()))), 1),
+        'steps_per_s_300': v300, 'steps_per_s_128': v128,
+        'flat_steps_per_s_300': f300, 'flat_steps_per_s_128': f128,
+        'varied_over_flat_300': round(v300 / f300, 3),
+        'varied_over_flat_128': round(v128 / f128, 3),
         'per_room_300': r300, 'per_room_128': r128,
-        'scaling_300': scaling(300, args.steps // 2),
-        'steps': args.steps, 'python': platform.python_version(), 'numpy': np.__version__,
+        'scaling_300': scaled,
+        'steps': args.steps, 'cpu': cpu, 'python': platform.python_version(),
+        'numpy': np.__version__,
     }, indent=2))
 
 
