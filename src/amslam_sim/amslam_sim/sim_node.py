@@ -26,6 +26,7 @@ from amslam_common.spin import spin_node
 from amslam_msgs.msg import AgentState, ExplorationCommand, InstanceTable, Subgoal, Task
 from amslam_msgs.srv import Evaluate, ExpertNavigation, GetObjectMask, GetSubgoals, Reset, Step
 from amslam_sim.benchmark.registry import TaskSpec
+from amslam_sim.render.appearance import APPEARANCES
 from amslam_sim.session import EpisodeSession, SessionError
 from amslam_sim.simulator import SimConfig
 from amslam_sim.world.agent import AgentState as SimAgentState
@@ -44,6 +45,9 @@ class SimParameters:
         '/sim/gt/expert_navigation')
     publish_topdown: bool = param(False, 'with publish_ground_truth: the ORACLE top-down view '
                                   '/sim/gt/topdown after every step')
+    appearance: str = param('varied', 'camera look: varied (materials per instance, texture, '
+                            'lighting, sensor noise) or flat (one colour per type)',
+                            choices=APPEARANCES)
 
 
 def task_msg(task: TaskSpec) -> Task:
@@ -78,7 +82,8 @@ class SimNode(Node):
         self.publish_gt = self.params.publish_ground_truth
         self.oracle = self.params.oracle_services
         self.publish_topdown = self.params.publish_topdown
-        self.session = EpisodeSession(SimConfig(width=width, height=height))
+        self.session = EpisodeSession(SimConfig(width=width, height=height,
+                                                appearance=self.params.appearance))
         self._last_stamp_ns = 0
         self._last_seq = 0
         self._make_publishers()
@@ -91,7 +96,8 @@ class SimNode(Node):
             self.create_service(ExpertNavigation, '/sim/gt/expert_navigation', self.on_expert)
         self.create_subscription(ExplorationCommand, '/amslam/exploration/cmd', self.on_command,
                                  STEP_QOS)
-        self.get_logger().info(f'sim_node ready ({width}x{height}, ground truth topics '
+        self.get_logger().info(f'sim_node ready ({width}x{height} {self.params.appearance}, '
+                               'ground truth topics '
                                f"{'on' if self.publish_gt else 'off'}, oracle services "
                                f"{'on' if self.oracle else 'off'})")
 
