@@ -21,7 +21,7 @@ define quietly
 	@{ $(2); } >>$(LOG) 2>&1 || { echo "[setup] failed: $(1); the end of $(LOG):"; tail -n 40 $(LOG); exit 1; }
 endef
 
-.PHONY: venv episode test lint bench clean-build
+.PHONY: venv episode test test-fast check lint typecheck bench clean-build
 
 venv: $(STAMPS)/packages
 	@:
@@ -61,8 +61,18 @@ episode: venv
 test: venv
 	@$(BIN)/python -m pytest -q
 
+# Unit tests of the cores: no node processes, no ALFRED data (under a minute).
+test-fast: venv
+	@$(BIN)/python -m pytest -q -m "not graph and not data"
+
+# What CI checks before the tests: lint, types, the fast tests.
+check: lint typecheck test-fast
+
 lint: venv
 	@$(BIN)/ruff check .
+
+typecheck: venv
+	@$(BIN)/mypy
 
 bench: venv
 	@$(BIN)/python bench/transport.py

@@ -200,6 +200,8 @@ def evaluate(args: argparse.Namespace) -> dict[str, Any]:
     result: dict[str, Any] = {**source, 'trajectories': len(trajs), 'label_rules': rules.to_dict(),
                               **_rounded(evaluation.evaluate(learned, subs, tgts))}
     floor_plans = {t['task_id']: t.get('scene', {}).get('floor_plan', '') for t in trajs}
+    # a known shortfall is reported here, where it is measured (not by a test that cannot fail)
+    result['targets'] = evaluation.against_targets(result)
     result['ranked'] = _rounded(evaluation.ranked_metrics(
         parser.target, tgts, lambda row: floor_plan_object_types(floor_plans[row.trajectory])))
     if args.by_next_type:

@@ -139,3 +139,14 @@ def ranked_metrics(parser: LoadedParser, rows: Sequence[TargetExample],
             [c == g for c, g in zip(chosen, gold, strict=True)])
         out['oracle_scene_note'] = ORACLE_SCENE_NOTE
     return out
+
+
+# The brief's targets for the parsers; `parsers eval` reports each against its measurement.
+TARGETS = {'subgoal_nav_accuracy': 0.98, 'target_and_container_accuracy': 0.93}
+
+
+def against_targets(measured: dict[str, Any]) -> dict[str, dict[str, Any]]:
+    """``{metric: {measured, target, met}}`` for the metrics that have a target."""
+    return {key: {'measured': measured[key], 'target': target,
+                  'met': bool(measured[key] >= target)}
+            for key, target in TARGETS.items() if key in measured}

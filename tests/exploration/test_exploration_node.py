@@ -10,7 +10,7 @@ from typing import Any
 import numpy as np
 import pytest
 
-from tests.graph_nodes.peer import Peer, alive_or_log, node_process, services_up, wait_for
+from tests.support.peer import Peer, alive_or_log, node_process, services_up, wait_for
 
 pytestmark = pytest.mark.graph
 
@@ -129,7 +129,7 @@ def test_random_exploration_in_lock_step_and_deterministic(world) -> None:
     runs = []
     for _ in range(2):
         fake.reset()
-        time.sleep(0.2)
+        peer.delivered(fake.pub_state, fake.pub_map)
         reply = explore(peer)
         assert reply.success, reply.message
         runs.append(([(c.action, c.injected) for c in fake.commands], reply.coverage))
@@ -151,7 +151,7 @@ def test_random_exploration_in_lock_step_and_deterministic(world) -> None:
 def test_no_answer_is_an_error(world) -> None:
     peer, fake, process = world
     fake.reset()
-    time.sleep(0.2)
+    peer.delivered(fake.pub_state, fake.pub_map)
     fake.silent = True
     try:
         reply = explore(peer)
@@ -165,7 +165,7 @@ def test_no_answer_is_an_error(world) -> None:
 def test_stops_at_four_failures_and_still_serves_after_an_error(world) -> None:
     peer, fake, _ = world
     fake.reset(hidden={(i, j) for i in range(ROOM) for j in range(ROOM)} - {(4, 4)})
-    time.sleep(0.2)
+    peer.delivered(fake.pub_state, fake.pub_map)
     reply = explore(peer)
     assert reply.success and reply.stop_reason == 'failures' and reply.failures == 4
     assert sum(c.action == 'MoveAhead' for c in fake.commands) == 4

@@ -10,7 +10,7 @@ from typing import Any
 import numpy as np
 import pytest
 
-from tests.graph_nodes.peer import Peer, alive_or_log, node_process, services_up, wait_for
+from tests.support.peer import Peer, alive_or_log, node_process, services_up, wait_for
 
 pytestmark = pytest.mark.graph
 
@@ -154,7 +154,7 @@ def execute(peer: Peer, service: str = '/amslam/execution/run', instructions=())
 def test_navigate_search_and_pick_up(graph) -> None:
     peer, fake, _ = graph
     fake.reset()
-    time.sleep(0.2)
+    peer.delivered(fake.pub_state, fake.pub_map)
     reply = execute(peer)
     assert reply.success, reply.message
     assert (reply.stop_reason, reply.subgoals_total, reply.subgoals_completed) == ('done', 2, 2)
@@ -178,7 +178,7 @@ def test_navigate_search_and_pick_up(graph) -> None:
 def test_refused_subgoals_answer_false_and_it_keeps_serving(graph) -> None:
     peer, fake, process = graph
     fake.reset()
-    time.sleep(0.2)
+    peer.delivered(fake.pub_state, fake.pub_map)
     fake.refuse_subgoals = True
     try:
         reply = execute(peer)
@@ -187,7 +187,7 @@ def test_refused_subgoals_answer_false_and_it_keeps_serving(graph) -> None:
     assert not reply.success and reply.stop_reason == 'error'
     assert 'no episode' in reply.message and not fake.requests
     fake.reset()
-    time.sleep(0.2)
+    peer.delivered(fake.pub_state, fake.pub_map)
     assert execute(peer).success and process.poll() is None
 
 

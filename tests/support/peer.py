@@ -50,6 +50,16 @@ class Peer:
     def publisher(self, msg_type: Any, topic: str, latched: bool = False) -> Any:
         return self.node.create_publisher(msg_type, topic, qos(latched))
 
+    @staticmethod
+    def delivered(*publishers: Any, timeout_s: float = 10.0) -> None:
+        """Wait until every reliable subscriber has acknowledged what was published (the
+        messages are in the readers' queues), instead of sleeping for them to arrive."""
+        from rclpy.duration import Duration
+
+        for publisher in publishers:
+            assert publisher.wait_for_all_acked(Duration(seconds=timeout_s)), (
+                f'{publisher.topic_name}: not acknowledged within {timeout_s} s')
+
     def recorder(self, msg_type: Any, topic: str, latched: bool = False) -> list[Any]:
         """A list that every message of ``topic`` is appended to."""
         out: list[Any] = []

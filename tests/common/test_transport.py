@@ -6,7 +6,6 @@ import hashlib
 import os
 import subprocess
 import sys
-import time
 from pathlib import Path
 
 import numpy as np
@@ -64,7 +63,6 @@ def test_every_dds_socket_is_bound_to_loopback(tmp_path: Path) -> None:
     with running([sys.executable, str(REPO / 'tests/support/talker.py')],
                  tmp_path / 'talker.log') as process:
         assert wait_until(lambda: len(_sockets_of(process.pid)) >= 2, 30)
-        time.sleep(0.5)
         addresses = _sockets_of(process.pid)
     assert addresses
     assert all(a.startswith('127.0.0.1:') for a in addresses), addresses

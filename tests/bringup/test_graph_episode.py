@@ -12,7 +12,7 @@ from typing import Any
 
 import pytest
 
-from tests.graph_nodes.peer import (
+from tests.support.peer import (
     Peer,
     alive_or_log,
     fast_repair_profile,

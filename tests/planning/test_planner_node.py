@@ -9,7 +9,7 @@ from typing import Any
 import numpy as np
 import pytest
 
-from tests.graph_nodes.peer import Peer, alive_or_log, node_process, services_up, wait_for
+from tests.support.peer import Peer, alive_or_log, node_process, services_up, wait_for
 
 pytestmark = pytest.mark.graph
 

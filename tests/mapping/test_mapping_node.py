@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 
 from amslam_sim.scenes import procedural
-from tests.graph_nodes.peer import Peer, alive_or_log, node_process, services_up, wait_for
+from tests.support.peer import Peer, alive_or_log, node_process, services_up, wait_for
 
 pytestmark = pytest.mark.graph
 _SECONDS = itertools.count(101)
@@ -198,9 +198,8 @@ def test_frames_without_a_start_are_skipped_and_bad_frames_do_not_stop_it(graph)
 
 def test_a_frame_that_overtakes_its_command_waits_for_it(graph) -> None:
     """Topics are not ordered among each other: the frame answering command 1 arrives first;
-    it is marked explored (a policy step) once the command is there, not skipped."""
-    import time
-
+    it is marked explored (a policy step) once the command is there, not skipped (the waiting
+    itself is tested deterministically in tests/mapping/test_frame_sync.py)."""
     from std_srvs.srv import Trigger
 
     from amslam_mapping.map_messages import explored_from_msg
@@ -212,7 +211,7 @@ def test_a_frame_that_overtakes_its_command_waits_for_it(graph) -> None:
     wait_for(lambda: src.pub_state.get_subscription_count() > 0, 10, 'mapping subscription')
     src.reset()
     first = src.step('MoveAhead', 1)                      # the frame, without its command yet
-    time.sleep(0.3)
+    peer.delivered(src.pub_state, *src.pub.values())
     assert _with_stamp(rec['explored'], first.header.stamp) is None   # it waits
     src.pub_cmd.publish(src.ExplorationCommand(seq=1, action='MoveAhead', injected=False))
     wait_for(lambda: _with_stamp(rec['explored'], first.header.stamp), 10, 'the frame')
