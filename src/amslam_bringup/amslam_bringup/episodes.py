@@ -1,10 +1,10 @@
-"""orchestrate.py episode / eval: reset, explore, execute, evaluate, through the real graph."""
+"""orchestrate.py episode: reset, explore, execute, evaluate, through the real graph; the
+client that drives one episode (used by every command that runs episodes)."""
 
 from __future__ import annotations
 
 import argparse
 import json
-import os
 import time
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -14,17 +14,21 @@ from typing import Any
 from amslam_bringup.graph import amslam_graph
 from amslam_bringup.graph_run import run_graph
 from amslam_bringup.launcher import GraphError, GraphLauncher
-from amslam_bringup.report import format_episode_line, format_table, summarise_results
+from amslam_bringup.limits import Deadline, EpisodeTimeoutError
+from amslam_bringup.report import format_episode_line
 from amslam_bringup.runtime import log
+from amslam_bringup.shards import eval_indices
 from amslam_bringup.variants import DEFAULT_VARIANT, VARIANTS, Variant, variant
 from amslam_common.calls import ServiceTimeoutError, call, wait_for_service
-from amslam_common.progress import Progress
+
+__all__ = ['EpisodeInputError', 'EpisodeRequest', 'GraphClient', 'ServiceStuckError',
+           'add_episode_parser', 'episode_args', 'eval_indices', 'run_episode_command']
 
 CommonArgs = Callable[[argparse.ArgumentParser], None]
 PHASE_TIMEOUT_S = 900.0
 
 
-def _episode_args(parser: argparse.ArgumentParser) -> None:
+def episode_args(parser: argparse.ArgumentParser) -> None:
     parser.add_argument('--split', default='valid_unseen',
                         help='benchmark split, for example train, valid_unseen, alfred_valid_seen')
     parser.add_argument('--variant', default=DEFAULT_VARIANT, choices=sorted(VARIANTS),
@@ -37,28 +41,12 @@ def _episode_args(parser: argparse.ArgumentParser) -> None:
 def add_episode_parser(sub: Any, common: CommonArgs) -> None:
     parser = sub.add_parser('episode', help='start the graph and run one episode')
     common(parser)
-    _episode_args(parser)
+    episode_args(parser)
     parser.add_argument('--index', type=int, default=0, help='task index within the split')
     parser.add_argument('--json', type=Path, default=None, help='write the result here')
     parser.add_argument('--record-dir', type=Path, default=None,
                         help='save the frames and a picture of the map (PNG) here')
     parser.set_defaults(handler=run_episode_command)
-
-
-def add_eval_parser(sub: Any, common: CommonArgs) -> None:
-    parser = sub.add_parser('eval', help='run many episodes on one long-lived graph')
-    common(parser)
-    _episode_args(parser)
-    parser.add_argument('--episodes', type=int, required=True,
-                        help='how many episodes: task indices start, start+stride, ...')
-    parser.add_argument('--start', type=int, default=0, help='first task index')
-    parser.add_argument('--stride', type=int, default=1,
-                        help='step between task indices (ALFRED splits are sorted by task type: '
-                             'a stride spreads a sample over all of them)')
-    parser.add_argument('--out', type=Path, required=True,
-                        help='results folder: results.jsonl (one line per episode), summary.json')
-    parser.add_argument('--resume', action='store_true', help='skip episodes already in --out')
-    parser.set_defaults(handler=run_eval_command)
 
 
 @dataclass
@@ -68,8 +56,24 @@ class EpisodeRequest:
     seed: int
 
 
+class ServiceStuckError(GraphError):
+    """A service of the graph did not answer in time (``service``: its name)."""
+
+    def __init__(self, message: str, service: str) -> None:
+        super().__init__(message)
+        self.service = service
+
+
 class GraphClient:
-    """Service clients of the orchestrator, spun by one executor on the probe node."""
+    """Service clients of the orchestrator, spun by one executor on the probe node.
+
+    :meth:`run` drives one episode; with a :class:`~amslam_bringup.limits.Deadline` every call
+    waits at most for what is left of the episode's limit. :attr:`known` holds what is known of
+    the episode in progress (its task once the reset answered), for the result of an episode
+    that does not finish.
+    """
+
+    deadline: Deadline | None = None
 
     def __init__(self, probe: Any, launcher: GraphLauncher) -> None:
         from rclpy.executors import SingleThreadedExecutor
@@ -88,54 +92,101 @@ class GraphClient:
         self.explore = probe.create_client(Explore, '/amslam/exploration/run')
         self.execute = probe.create_client(Execute, '/amslam/execution/run')
         self.evaluate = probe.create_client(Evaluate, '/sim/evaluate')
+        self.known: dict[str, Any] = {}
+        self.wait_services()
+
+    def wait_services(self, timeout_s: float = 30.0) -> None:
+        """Wait until every service the orchestrator calls has a server (after a restart)."""
         for client in (self.mapping_reset, self.reset, self.explore, self.execute, self.evaluate):
-            if not wait_for_service(self.executor, client, 30.0):
+            if not wait_for_service(self.executor, client, timeout_s):
                 raise GraphError(f'service {client.srv_name} is not available')
 
-    def _call(self, client: Any, request: Any, timeout_s: float, attempts: int = 1) -> Any:
+    def _call(self, client: Any, request: Any, timeout_s: float, attempts: int = 1,
+              phase: str = '') -> Any:
         """One service call; ``attempts`` > 1 asks again after a timeout (idempotent services
         only: a reply can be lost when the server has not yet matched the client's reply reader,
-        which Fast DDS reports as "failed to send response (timeout)" on a loaded host)."""
+        which Fast DDS reports as "failed to send response (timeout)" on a loaded host).
+        Within an episode's deadline a call waits at most for what is left of it."""
+        name = getattr(client, 'srv_name', '?')
         for attempt in range(1, attempts + 1):
+            wait_s = timeout_s if self.deadline is None \
+                else self.deadline.budget(timeout_s, phase, name)
             try:
-                return call(self.executor, client, request, timeout_s, self.launcher.check)
+                return call(self.executor, client, request, wait_s, self.launcher.check)
             except ServiceTimeoutError as error:
+                if self.deadline is not None and self.deadline.expired():
+                    raise EpisodeTimeoutError(self.deadline.limit_s, phase, name) from error
                 if attempt == attempts:
-                    raise GraphError(str(error)) from error
+                    raise ServiceStuckError(str(error), name) from error
                 log(f'{error}; asking again ({attempt + 1}/{attempts})')
         raise AssertionError('unreachable')
 
-    def run(self, request: EpisodeRequest, chosen: Variant) -> dict[str, Any]:
+    def run(self, request: EpisodeRequest, chosen: Variant,
+            deadline: Deadline | None = None) -> dict[str, Any]:
         """One episode: reset the map and the simulator, explore, execute, evaluate."""
         start = time.monotonic()
-        reply = self._call(self.mapping_reset, self._types['Trigger'].Request(), 15.0,
-                           attempts=3)
-        if not reply.success:
-            raise GraphError(f'mapping reset failed: {reply.message}')
-        reset = self._call(self.reset, self._types['Reset'].Request(
-            split=request.split, index=request.index, seed=request.seed), 60.0, attempts=2)
-        if not reset.success:
-            raise EpisodeInputError(reset.message)
-        task = reset.task
-        explored = self._call(self.explore, self._types['Explore'].Request(task=task),
-                              PHASE_TIMEOUT_S)
-        executed = self._call(self.execute, self._types['Execute'].Request(task=task),
-                              PHASE_TIMEOUT_S)
-        judged = self._call(self.evaluate, self._types['Evaluate'].Request(), 30.0, attempts=2)
+        self.deadline = deadline
+        self.known = _known(request, chosen)
+        try:
+            reply = self._call(self.mapping_reset, self._types['Trigger'].Request(), 15.0,
+                               attempts=3, phase='reset')
+            if not reply.success:
+                raise GraphError(f'mapping reset failed: {reply.message}')
+            reset = self._call(self.reset, self._types['Reset'].Request(
+                split=request.split, index=request.index, seed=request.seed), 60.0, attempts=2,
+                phase='reset')
+            if not reset.success:
+                raise EpisodeInputError(reset.message)
+            task = reset.task
+            self.known.update(_task_fields(task))
+            explored = self._call(self.explore, self._types['Explore'].Request(task=task),
+                                  PHASE_TIMEOUT_S, phase='exploration')
+            executed = self._call(self.execute, self._types['Execute'].Request(task=task),
+                                  PHASE_TIMEOUT_S, phase='execution')
+            judged = self._call(self.evaluate, self._types['Evaluate'].Request(), 30.0,
+                                attempts=2, phase='evaluation')
+        finally:
+            self.deadline = None
         return _result(request, chosen, task, explored, executed, judged,
                        time.monotonic() - start)
+
+    def judge(self, timeout_s: float = 5.0) -> dict[str, int] | None:
+        """The simulator's verdict on the episode as it stands (None if it cannot say)."""
+        try:
+            judged = call(self.executor, self.evaluate, self._types['Evaluate'].Request(),
+                          timeout_s, self.launcher.check)
+        except (ServiceTimeoutError, GraphError):
+            return None
+        if not judged.success:
+            return None
+        return {'goal_conditions_met': judged.goal_conditions_met,
+                'goal_conditions_total': judged.goal_conditions_total,
+                'steps': judged.steps, 'failures': judged.failures,
+                'expert_steps': judged.expert_steps}
 
 
 class EpisodeInputError(ValueError):
     """The simulator refused the reset (unknown split, index out of range)."""
 
 
+def _known(request: EpisodeRequest, chosen: Variant) -> dict[str, Any]:
+    return {'split': request.split, 'index': request.index, 'seed': request.seed,
+            'variant': chosen.name, 'parts': chosen.parts,
+            'parameters': {node: dict(p) for node, p in chosen.overrides.items()}}
+
+
+def _task_fields(task: Any) -> dict[str, Any]:
+    return {'task_id': task.task_id, 'task_type': task.task_type, 'scene_id': task.scene_id,
+            'goal': task.goal_text, 'expert_steps': int(task.expert_steps)}
+
+
 def _result(request: EpisodeRequest, chosen: Variant, task: Any, explored: Any, executed: Any,
             judged: Any, wall_s: float) -> dict[str, Any]:
+    fields = _task_fields(task)
+    fields.pop('expert_steps')
     return {
         'split': request.split, 'index': request.index, 'seed': request.seed,
-        'task_id': task.task_id, 'task_type': task.task_type, 'scene_id': task.scene_id,
-        'goal': task.goal_text,
+        **fields,
         'variant': chosen.name, 'parts': chosen.parts,
         'parameters': {node: dict(p) for node, p in chosen.overrides.items()},
         'success': bool(judged.task_success),
@@ -186,77 +237,3 @@ def run_episode_command(args: argparse.Namespace) -> int:
 
     specs = amslam_graph(chosen.overrides, with_parser=args.subgoals == 'parser')
     return run_graph(args, specs, body)
-
-
-def _finished(results_path: Path) -> set[tuple[str, int, int]]:
-    done: set[tuple[str, int, int]] = set()
-    if not results_path.is_file():
-        return done
-    for line in results_path.read_text().splitlines():
-        try:
-            row = json.loads(line)
-            done.add((row['split'], row['index'], row['seed']))
-        except (json.JSONDecodeError, KeyError):
-            continue  # a line cut short by a crash: that episode runs again
-    return done
-
-
-def _append(path: Path, row: dict[str, Any]) -> None:
-    with path.open('a', encoding='utf-8') as stream:
-        stream.write(json.dumps(row) + '\n')
-        stream.flush()
-        os.fsync(stream.fileno())
-
-
-def eval_indices(start: int, episodes: int, stride: int, done: set[int]) -> list[int]:
-    """Task indices start, start + stride, ... (``episodes`` of them) that are not yet done."""
-    if episodes < 1 or stride < 1 or start < 0:
-        raise ValueError('--episodes and --stride must be at least 1, --start at least 0')
-    return [i for i in range(start, start + episodes * stride, stride) if i not in done]
-
-
-def run_eval_command(args: argparse.Namespace) -> int:
-    chosen = variant(args.variant, args.subgoals, args.seed)
-    args.out.mkdir(parents=True, exist_ok=True)
-    results_path = args.out / 'results.jsonl'
-    if results_path.exists() and not args.resume:
-        log(f'error: {results_path} exists; pass --resume to continue it or choose another --out')
-        return 2
-    done = _finished(results_path) if args.resume else set()
-    try:
-        indices = eval_indices(args.start, args.episodes, args.stride,
-                               {i for split, i, seed in done
-                                if (split, seed) == (args.split, args.seed)})
-    except ValueError as error:
-        log(f'error: {error}')
-        return 2
-    log(f'{len(indices)} episodes to run ({len(done)} already in {results_path})')
-
-    def body(probe: Any, launcher: GraphLauncher) -> int:
-        client = GraphClient(probe, launcher)
-        bar = Progress(len(indices), label=f'eval {args.split} {chosen.name}')
-        for index in indices:
-            try:
-                row = client.run(EpisodeRequest(args.split, index, args.seed), chosen)
-            except EpisodeInputError as error:
-                log(f'error at index {index}: {error}')
-                return 2
-            _append(results_path, row)
-            bar.update(1, f"{'ok' if row['success'] else '--'} {row['task_type']}")
-            _write_summary(args.out, results_path, chosen)
-        bar.close()
-        summary = _write_summary(args.out, results_path, chosen)
-        print(format_table(summary), flush=True)
-        return 0
-
-    specs = amslam_graph(chosen.overrides, with_parser=args.subgoals == 'parser')
-    return run_graph(args, specs, body)
-
-
-def _write_summary(out: Path, results_path: Path, chosen: Variant) -> dict[str, Any]:
-    rows = [json.loads(line) for line in results_path.read_text().splitlines() if line.strip()]
-    summary = summarise_results(rows)
-    summary['variant'] = chosen.name
-    summary['parts'] = chosen.parts
-    (out / 'summary.json').write_text(json.dumps(summary, indent=2) + '\n')
-    return summary

@@ -26,11 +26,22 @@ from typing import Any, TextIO
 from amslam_common.dds import child_environment
 
 ParameterValue = bool | int | float | str | list[str] | list[int] | list[float]
+Spin = Callable[[float], None]
 _PR_SET_PDEATHSIG = 1
 
 
 class GraphError(RuntimeError):
     """A node failed to start, to become ready, or died."""
+
+
+class NodeDiedError(GraphError):
+    """A node of the graph exited while the graph was up: its name and its last log lines."""
+
+    def __init__(self, node: str, how: str, log_path: Path, log_tail: str) -> None:
+        super().__init__(f"node '{node}' died ({how}); the last lines of {log_path}:\n{log_tail}")
+        self.node = node
+        self.how = how
+        self.log_tail = log_tail
 
 
 @dataclass(frozen=True)
@@ -79,6 +90,7 @@ class _Child:
     process: subprocess.Popen[bytes]
     log_path: Path
     log_file: TextIO
+    starts: int = 1
 
 
 def tail(path: Path, lines: int = 15) -> str:
@@ -106,6 +118,7 @@ class GraphLauncher:
         self._stopping = threading.Event()
         self._lock = threading.Lock()
         self.failure: str | None = None
+        self.dead: dict[str, NodeDiedError] = {}
         self._on_failure = on_failure
         self._monitor = threading.Thread(target=self._watch, name='graph-monitor', daemon=True)
         self._monitor_started = False
@@ -118,16 +131,14 @@ class GraphLauncher:
     def start(self, specs: Iterable[NodeSpec]) -> None:
         """Start every node (not waiting for readiness); starts the monitor."""
         for spec in specs:
-            self._start_one(spec)
+            self._add(spec)
         if not self._monitor_started:
             self._monitor.start()
             self._monitor_started = True
 
-    def _start_one(self, spec: NodeSpec) -> None:
-        if spec.name in self._children:
-            raise GraphError(f"node '{spec.name}' started twice")
+    def _start_one(self, spec: NodeSpec, mode: str = 'w') -> _Child:
         log_path = self.log_dir / f'{spec.name}.log'
-        log_file = log_path.open('w', encoding='utf-8')
+        log_file = log_path.open(mode, encoding='utf-8')
         argv = spec.argv(self.ros2)
         log_file.write('$ ' + ' '.join(argv) + '\n')
         log_file.flush()
@@ -135,26 +146,62 @@ class GraphLauncher:
             argv, stdout=log_file, stderr=subprocess.STDOUT, stdin=subprocess.DEVNULL,
             env=self.env, start_new_session=True, preexec_fn=_set_parent_death_signal,
         )
-        self._children[spec.name] = _Child(spec, process, log_path, log_file)
+        return _Child(spec, process, log_path, log_file)
+
+    def _add(self, spec: NodeSpec) -> None:
+        if spec.name in self._children:
+            raise GraphError(f"node '{spec.name}' started twice")
+        self._children[spec.name] = self._start_one(spec)
+
+    def restart(self, name: str) -> int:
+        """Kill node ``name`` (dead, hung or alive) and start it again; its log continues.
+
+        Returns the new process id. The caller waits for it (:meth:`wait_ready`).
+        """
+        with self._lock:
+            child = self._children[name]
+            _kill_group(child.process)
+            child.log_file.write(f'--- {name} restarted by the orchestrator ---\n')
+            child.log_file.close()
+            fresh = self._start_one(child.spec, 'a')
+            fresh.starts = child.starts + 1
+            self._children[name] = fresh
+            self.dead.pop(name, None)
+            if not self.dead:
+                self.failure = None
+            return fresh.process.pid
 
     def pids(self) -> dict[str, int]:
         """Process id of every node."""
         return {name: child.process.pid for name, child in self._children.items()}
 
+    def specs(self) -> dict[str, NodeSpec]:
+        """The spec of every node, by name."""
+        return {name: child.spec for name, child in self._children.items()}
+
+    def starts(self, name: str) -> int:
+        """How many times node ``name`` was started (1 + restarts)."""
+        return self._children[name].starts
+
     def check(self) -> None:
-        """Raise GraphError if a node has died (called by loops that drive the graph)."""
-        if self.failure is not None:
-            raise GraphError(self.failure)
+        """Raise NodeDiedError if a node has died (called by loops that drive the graph)."""
+        with self._lock:
+            died = next(iter(self.dead.values()), None)
+        if died is not None:
+            raise died
 
-    def wait_ready(self, probe: Any, timeout_s: float = 60.0) -> None:
-        """Wait until every node offers its services and topics; GraphError names the laggard.
+    def wait_ready(self, probe: Any, timeout_s: float = 60.0,
+                   names: Iterable[str] | None = None, spin: Spin | None = None) -> None:
+        """Wait until every node (or those named) offers its services and topics; GraphError
+        names the laggard.
 
-        ``probe`` is an rclpy node used for graph queries and spinning.
+        ``probe`` is an rclpy node used for graph queries; ``spin(timeout_s)`` spins it (default:
+        rclpy's global executor; pass the executor the probe already belongs to, since adding a
+        node to another executor takes it out of its own).
         """
-        import rclpy
-
+        spin = spin or _global_spin(probe)
         deadline = time.monotonic() + timeout_s
-        pending = dict(self._children)
+        pending = {n: c for n, c in self._children.items() if names is None or n in names}
         while pending:
             self.check()
             services = {name for name, _ in probe.get_service_names_and_types()}
@@ -174,26 +221,46 @@ class GraphLauncher:
                     f"{', '.join(missing)}); its log {child.log_path} ends with:\n"
                     f'{tail(child.log_path)}'
                 )
-            rclpy.spin_once(probe, timeout_sec=0.05)
+            spin(0.05)
+
+    def kill(self, name: str) -> None:
+        """Kill node ``name``'s process group (dead, hung or alive) and reap it."""
+        with self._lock:
+            _kill_group(self._children[name].process)
+
+    def wait_gone(self, probe: Any, name: str, timeout_s: float,
+                  spin: Spin | None = None) -> bool:
+        """Wait until no node called ``name`` is in the graph any more (a killed node stays in
+        the DDS graph until its lease runs out); False if one still is after ``timeout_s``."""
+        spin = spin or _global_spin(probe)
+        deadline = time.monotonic() + timeout_s
+        while any(n == name for n, _ in probe.get_node_names_and_namespaces()):
+            if time.monotonic() > deadline:
+                return False
+            spin(0.1)
+        return True
 
     def _watch(self) -> None:
         while not self._stopping.is_set():
-            for name, child in list(self._children.items()):
-                code = child.process.poll()
-                if code is not None and not self._stopping.is_set():
-                    self._report_death(name, child, code)
-                    return
+            with self._lock:
+                children = list(self._children.items())
+                for name, child in children:
+                    code = child.process.poll()
+                    if code is not None and name not in self.dead \
+                            and not self._stopping.is_set():
+                        self._report_death(name, child, code)
             self._stopping.wait(0.1)
 
     def _report_death(self, name: str, child: _Child, code: int) -> None:
         child.log_file.flush()
         how = f'signal {-code}' if code < 0 else f'exit code {code}'
-        message = (f"node '{name}' died ({how}); the last lines of {child.log_path}:\n"
-                   f'{tail(child.log_path)}')
-        self.failure = message
-        print(f'[orchestrate] {message}', file=sys.stderr, flush=True)
+        died = NodeDiedError(name, how, child.log_path, tail(child.log_path))
+        self.dead[name] = died
+        if self.failure is None:
+            self.failure = str(died)
+        print(f'[orchestrate] {died}', file=sys.stderr, flush=True)
         if self._on_failure is not None:
-            self._on_failure(message)
+            self._on_failure(str(died))
 
     def stop(self, grace_s: float = 3.0) -> None:
         """Stop every node and wait for it; idempotent."""
@@ -213,3 +280,18 @@ class GraphLauncher:
                 with contextlib.suppress(ProcessLookupError, PermissionError):
                     os.killpg(child.process.pid, signal.SIGKILL)
                 child.log_file.close()
+
+
+def _global_spin(probe: Any) -> Spin:
+    import rclpy
+
+    return lambda timeout_s: rclpy.spin_once(probe, timeout_sec=timeout_s)
+
+
+def _kill_group(process: subprocess.Popen[bytes], wait_s: float = 5.0) -> None:
+    """SIGKILL a child's whole process group (it may be stopped or hung) and reap it."""
+    for sig in (signal.SIGKILL, signal.SIGCONT):
+        with contextlib.suppress(ProcessLookupError, PermissionError):
+            os.killpg(process.pid, sig)
+    with contextlib.suppress(subprocess.TimeoutExpired):
+        process.wait(timeout=wait_s)

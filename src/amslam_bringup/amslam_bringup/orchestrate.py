@@ -3,9 +3,13 @@
     python orchestrate.py up       [--run-root runs] [--domain-id N]
     python orchestrate.py episode  --split S --index I --variant V [--json PATH] [--record-dir D]
     python orchestrate.py eval     --split S --episodes N --variant V --out DIR [--resume]
+                                   [--workers W] [--shard i/n] [--episode-limit SECONDS]
+    python orchestrate.py merge    DIR... --out DIR
 
 Every node is its own process started through ``ros2 run``; logs go to
-``<run-root>/<stamp>-<command>/logs/<node>.log``. Ctrl-C or SIGTERM stops every node.
+``<run-root>/<stamp>-<command>/logs/<node>.log``. Ctrl-C or SIGTERM stops every node. The
+graph's ROS_DOMAIN_ID is ``--domain-id``, else $ROS_DOMAIN_ID, else a random one; the
+orchestrator prints the ``export ROS_DOMAIN_ID=...`` line for other shells.
 """
 
 from __future__ import annotations
@@ -15,7 +19,7 @@ import sys
 import time
 from typing import Any
 
-from amslam_bringup import episodes
+from amslam_bringup import episodes, evaluation, merge, worker
 from amslam_bringup.graph import amslam_graph
 from amslam_bringup.graph_run import add_graph_args, run_graph
 from amslam_bringup.launcher import GraphLauncher, NodeSpec
@@ -24,13 +28,16 @@ from amslam_bringup.runtime import log
 
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog='orchestrate.py', description=__doc__.split('\n')[0])
-    sub = parser.add_subparsers(dest='command', required=True)
+    sub = parser.add_subparsers(dest='command', required=True,
+                                metavar='{up,episode,eval,merge}')
     up = sub.add_parser('up', help='start the whole graph and keep it running (Ctrl-C stops)')
     add_graph_args(up)
     up.add_argument('--only', nargs='+', metavar='NODE', default=None,
                     help='start only these nodes of the graph (for debugging)')
     episodes.add_episode_parser(sub, add_graph_args)
-    episodes.add_eval_parser(sub, add_graph_args)
+    evaluation.add_eval_parser(sub, add_graph_args)
+    merge.add_merge_parser(sub)
+    worker.add_worker_parser(sub, add_graph_args)
     return parser
 
 

@@ -2,8 +2,10 @@
 
 from __future__ import annotations
 
-from collections import defaultdict
+import json
+from collections import Counter, defaultdict
 from collections.abc import Iterable, Mapping
+from pathlib import Path
 from typing import Any
 
 from amslam_sim.benchmark.metrics import EpisodeScore, summarise
@@ -33,6 +35,32 @@ def summarise_results(rows: Iterable[Mapping[str, Any]]) -> dict[str, Any]:
     summary: dict[str, Any] = dict(summarise(score_of(r) for r in rows))
     summary['by_task_type'] = {t: summarise(s) for t, s in sorted(by_type.items())}
     return summary
+
+
+def build_summary(rows: Iterable[Mapping[str, Any]]) -> dict[str, Any]:
+    """summary.json of a results file (eval and merge alike): the metrics, the variant and its
+    parts (from the rows), and every episode that did not finish, with why."""
+    rows = list(rows)
+    summary = summarise_results(rows)
+    if rows:
+        summary['variant'] = rows[0].get('variant')
+        summary['parts'] = rows[0].get('parts', {})
+    failed = [row for row in rows if row.get('error')]
+    summary['errors'] = dict(Counter(row['error']['kind'] for row in failed))
+    summary['failed_episodes'] = [
+        {'split': row['split'], 'index': row['index'], 'seed': row['seed'],
+         'kind': row['error']['kind'], 'node': row['error'].get('node', ''),
+         'reason': row['error']['reason']} for row in failed]
+    return summary
+
+
+def write_summary(out: Path, summary: Mapping[str, Any]) -> Path:
+    """``out/summary.json``, written whole (a reader never sees half of it)."""
+    path = out / 'summary.json'
+    tmp = out / 'summary.json.tmp'
+    tmp.write_text(json.dumps(summary, indent=2) + '\n', encoding='utf-8')
+    tmp.replace(path)
+    return path
 
 
 def format_episode_line(row: Mapping[str, Any]) -> str:

@@ -64,6 +64,7 @@ def probe_node(name: str = 'orchestrator') -> Iterator[Any]:
         rclpy.try_shutdown()
 
 
-def log(message: str) -> None:
-    """One line of orchestrator progress on stderr."""
-    print(f'[orchestrate] {message}', file=sys.stderr, flush=True)
+def log(message: str, prefix: bool = True) -> None:
+    """One line of orchestrator progress on stderr (``prefix=False``: the line as it is, for
+    a line meant to be copied)."""
+    print(f'[orchestrate] {message}' if prefix else message, file=sys.stderr, flush=True)

@@ -1,0 +1,68 @@
+"""A multi-threaded rclpy executor that does not spin while a callback waits for a worker thread.
+
+rclpy's :class:`~rclpy.executors.MultiThreadedExecutor` (Jazzy, rclpy 7.1) hands each ready
+callback to a thread pool as a task and keeps the task in its list until it is done. Until a
+worker thread has started it, every pass of the executor's loop yields the same task again, and
+the loop submits it again, rebuilds the wait set and goes round: the main thread runs flat out,
+holding the GIL the worker needs to start. On a loaded 2-core host that made an idle
+subscription to the agent state cost about 4 ms of CPU per message instead of about 1 ms (the
+planner, exploration and execution nodes each spent more CPU on this than on their work;
+docs/evaluation.md has the profile).
+
+:class:`QuietMultiThreadedExecutor` submits each task once and, when the loop yields a task that
+is submitted but not yet started, waits until a worker starts it instead of going round. A task
+that has started and is suspended (a coroutine awaiting a future) is handed out again as before.
+"""
+
+from __future__ import annotations
+
+import threading
+from collections.abc import Callable
+from typing import Any
+
+from rclpy.executors import (
+    ConditionReachedException,
+    ExternalShutdownException,
+    MultiThreadedExecutor,
+    ShutdownException,
+    TimeoutException,
+)
+
+# How long the loop waits for a queued task to start before it looks at the graph again.
+QUEUED_WAIT_S = 0.05
+
+
+class QuietMultiThreadedExecutor(MultiThreadedExecutor):
+    """MultiThreadedExecutor without the busy loop over tasks that wait for a worker."""
+
+    def __init__(self, num_threads: int | None = None, *, context: Any = None) -> None:
+        super().__init__(num_threads=num_threads, context=context)
+        self._started = threading.Condition()
+        self._queued: set[int] = set()
+
+    def _run(self, handler: Any) -> None:
+        with self._started:
+            self._queued.discard(id(handler))
+            self._started.notify_all()
+        handler()
+
+    def _spin_once_impl(self, timeout_sec: float | None = None,
+                        wait_condition: Callable[[], bool] = lambda: False) -> None:
+        try:
+            handler, _entity, _node = self.wait_for_ready_callbacks(
+                timeout_sec, None, wait_condition)
+        except (ExternalShutdownException, ShutdownException, TimeoutException,
+                ConditionReachedException):
+            return
+        key = id(handler)
+        with self._started:
+            if key in self._queued:  # handed out again before a worker started it
+                self._started.wait_for(lambda: key not in self._queued, QUEUED_WAIT_S)
+                return
+            self._queued.add(key)
+        self._executor.submit(self._run, handler)
+        self._futures.append(handler)
+        for future in self._futures[:]:
+            if future.done():
+                self._futures.remove(future)
+                future.result()  # raise any exceptions
