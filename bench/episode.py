@@ -2,6 +2,7 @@
 
     .venv/bin/python bench/episode.py [--split valid_unseen] [--episodes 3]
                                       [--variant oracle-random-explore] [--timing 100]
+                                      [--appearance varied|flat]
 
 Starts the whole graph (every node its own process, loopback DDS, a private ROS_DOMAIN_ID),
 runs the episodes one after another and prints one JSON object: agent steps (simulator steps,
@@ -23,20 +24,22 @@ from typing import Any
 
 from amslam_bringup.episodes import EpisodeRequest, GraphClient
 from amslam_bringup.graph import amslam_graph
+from amslam_bringup.graph_run import run_graph
 from amslam_bringup.launcher import GraphLauncher
-from amslam_bringup.orchestrate import run_graph
 from amslam_bringup.variants import DEFAULT_VARIANT, VARIANTS, Variant, variant
 
 TIMED_NODES = ('mapping_node', 'exploration_node')
 
 
-def with_timing(chosen: Variant, every: int) -> Variant:
-    """The variant with ``timing_log_every`` set on the timed nodes (0: unchanged)."""
-    if every <= 0:
-        return chosen
+def with_timing(chosen: Variant, every: int, appearance: str = '') -> Variant:
+    """The variant with ``timing_log_every`` set on the timed nodes (0: unchanged) and the
+    simulator's ``appearance`` ('' : its default)."""
     overrides = {node: dict(params) for node, params in chosen.overrides.items()}
-    for node in TIMED_NODES:
-        overrides.setdefault(node, {})['timing_log_every'] = every
+    if every > 0:
+        for node in TIMED_NODES:
+            overrides.setdefault(node, {})['timing_log_every'] = every
+    if appearance:
+        overrides.setdefault('sim_node', {})['appearance'] = appearance
     return Variant(chosen.name, chosen.purpose, overrides, chosen.parts)
 
 
@@ -62,11 +65,14 @@ def main() -> int:
     parser.add_argument('--ready-timeout', type=float, default=120.0)
     parser.add_argument('--timing', type=int, default=0, metavar='N',
                         help='nodes log their time per stage every N frames / steps')
+    parser.add_argument('--appearance', choices=('varied', 'flat'), default='',
+                        help="the camera's look (default: sim_node's, varied)")
     args = parser.parse_args()
     args.command = 'bench-episode'
-    chosen = with_timing(variant(args.variant), args.timing)
+    chosen = with_timing(variant(args.variant), args.timing, args.appearance)
     started = time.monotonic()
-    report: dict[str, Any] = {'split': args.split, 'variant': chosen.name, 'episodes': []}
+    report: dict[str, Any] = {'split': args.split, 'variant': chosen.name,
+                              'appearance': args.appearance or 'default', 'episodes': []}
 
     def body(probe: Any, launcher: GraphLauncher) -> int:
         report['graph_startup_s'] = round(time.monotonic() - started, 2)
