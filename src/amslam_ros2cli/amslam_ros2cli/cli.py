@@ -200,11 +200,20 @@ def _bag(args: argparse.Namespace) -> int:
     return bag.play(args.bag_path, args.rate, args.topics, args.delay)
 
 
+def _shutdown_error() -> type[BaseException]:
+    """rclpy's ExternalShutdownException (SIGTERM/SIGINT seen by rclpy's own handler)."""
+    from rclpy.executors import ExternalShutdownException
+
+    return ExternalShutdownException
+
+
 def main(argv: list[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
     try:
         return _dispatch(args)
     except KeyboardInterrupt:
+        return 130
+    except _shutdown_error():  # evaluated only when something is raised
         return 130
 
 
