@@ -49,7 +49,7 @@ Pose = tuple[int, int, int]
 def class_colour(index: int) -> tuple[int, int, int]:
     """A stable, distinct BGR colour per map channel."""
     hue = (index * 47) % 180
-    hsv = np.uint8([[[hue, 210, 235]]])
+    hsv = np.array([[[hue, 210, 235]]], dtype=np.uint8)
     b, g, r = cv2.cvtColor(hsv, cv2.COLOR_HSV2BGR)[0, 0]
     return int(b), int(g), int(r)
 
