@@ -38,19 +38,16 @@ from foxglove.websocket import ChannelView, Client, ServerListener
 from nav_msgs.msg import OccupancyGrid, Odometry
 from rcl_interfaces.msg import ParameterDescriptor
 from rclpy.node import Node
-from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from rclpy.serialization import serialize_message
 from sensor_msgs.msg import Image
 
 from amslam_bringup import foxglove_messages as fm
 from amslam_bringup import foxglove_views as views
+from amslam_common.qos import LATCHED_QOS, STEP_QOS
 from amslam_common.spin import spin_node
 from amslam_msgs.msg import AgentState, SemanticMap, Task, Waypoint
 from amslam_ros2cli.rosbag2.definitions import SCHEMA_ENCODING, message_definition
 
-STEP_QOS = QoSProfile(depth=50, reliability=ReliabilityPolicy.RELIABLE)
-LATCHED_QOS = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
-                         durability=DurabilityPolicy.TRANSIENT_LOCAL)
 WAYPOINT_TOPIC = '/amslam/planning/waypoint'
 FORWARDED = {'/map': OccupancyGrid, '/odom': Odometry, '/amslam/agent_state': AgentState,
              '/amslam/task': Task}
