@@ -246,6 +246,7 @@ class Evaluation:
 
     def _on_exit(self, slot: int) -> None:
         worker = self.workers[slot]
+        code: int | None
         try:
             code = worker.process.wait(timeout=30)
         except subprocess.TimeoutExpired:  # its output ended but it does not exit

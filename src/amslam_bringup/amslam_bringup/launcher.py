@@ -21,7 +21,7 @@ import time
 from collections.abc import Callable, Iterable, Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, TextIO
+from typing import IO, Any
 
 from amslam_common.dds import child_environment
 
@@ -89,7 +89,7 @@ class _Child:
     spec: NodeSpec
     process: subprocess.Popen[bytes]
     log_path: Path
-    log_file: TextIO
+    log_file: IO[str]
     starts: int = 1
 
 

@@ -67,7 +67,7 @@ class EpisodeError:
         if self.kind not in ERROR_KINDS:
             raise ValueError(f"unknown error kind '{self.kind}' (known: {', '.join(ERROR_KINDS)})")
 
-    def as_dict(self) -> dict[str, str]:
+    def as_dict(self) -> dict[str, Any]:
         return {'kind': self.kind, 'reason': self.reason, 'node': self.node,
                 'log': self.log_tail.splitlines()[-15:] if self.log_tail else []}
 

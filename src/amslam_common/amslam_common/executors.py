@@ -26,6 +26,7 @@ from rclpy.executors import (
     MultiThreadedExecutor,
     ShutdownException,
     TimeoutException,
+    TimeoutObject,
 )
 
 # How long the loop waits for a queued task to start before it looks at the graph again.
@@ -46,11 +47,10 @@ class QuietMultiThreadedExecutor(MultiThreadedExecutor):
             self._started.notify_all()
         handler()
 
-    def _spin_once_impl(self, timeout_sec: float | None = None,
+    def _spin_once_impl(self, timeout_sec: float | TimeoutObject | None = None,
                         wait_condition: Callable[[], bool] = lambda: False) -> None:
         try:
-            handler, _entity, _node = self.wait_for_ready_callbacks(
-                timeout_sec, None, wait_condition)
+            handler: Any = self.wait_for_ready_callbacks(timeout_sec, None, wait_condition)[0]
         except (ExternalShutdownException, ShutdownException, TimeoutException,
                 ConditionReachedException):
             return
