@@ -14,7 +14,7 @@ setup(
     zip_safe=True,
     maintainer='amslam developers',
     maintainer_email='amslam-dev@users.noreply.github.com',
-    description='A ros2 command (run, topic, node, service, interface) on rclpy graph API, for installs without ros2cli.',
+    description='A ros2 command (run, topic, node, service, param, bag, interface) on the rclpy graph API, for installs without ros2cli; rosbag2 bags in MCAP storage.',
     license='Apache-2.0',
     entry_points={
         'console_scripts': [
