@@ -185,3 +185,19 @@ def test_metadata_round_trips(tmp_path: Path) -> None:
                                                             [LATCHED], 'RIHS01_00', 4)])
     write_metadata(tmp_path, summary)
     assert read_metadata(tmp_path) == summary
+
+
+def test_a_cut_off_recording_is_read_up_to_the_cut(tmp_path: Path) -> None:
+    folder = tmp_path / 'bag'
+    with BagWriter(folder, compression='none') as writer:
+        writer.add_topic('/chatter', 'std_msgs/msg/String')
+        for k in range(200):
+            writer.write('/chatter', serialize_message(String(data='x' * 10_000)), k)
+    data = (folder / 'bag_0.mcap').read_bytes()
+    (folder / 'bag_0.mcap').write_bytes(data[:len(data) * 3 // 4])   # killed mid-recording
+    (folder / 'metadata.yaml').unlink()
+    reader = BagReader(folder)
+    summary = reader.summary()
+    assert reader.truncated
+    assert 0 < summary.message_count < 200
+    assert len(list(reader.messages())) == summary.message_count

@@ -91,6 +91,9 @@ def info(bag_path: str) -> int:
         print(error, file=sys.stderr)
         return 1
     print(format_info(summary, reader.size()))
+    if reader.truncated:
+        print(f"note: '{path}' was cut off before its recorder finished: the counts are the "
+              'messages up to the cut', file=sys.stderr)
     return 0
 
 
