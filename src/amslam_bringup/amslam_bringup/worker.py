@@ -96,6 +96,7 @@ class Worker:
         self.client = GraphClient(probe, launcher)
         self.resources = ResourceLog()
         self.episodes = 0
+        self.stuck: set[str] = set()  # nodes to kill and start again before the next episode
 
     def spin(self, timeout_s: float) -> None:
         self.client.executor.spin_once(timeout_sec=timeout_s)
@@ -152,15 +153,19 @@ class Worker:
         node = owner_of(stuck.service, self.launcher.specs())
         log_tail = tail(self.launcher.log_dir / f'{node}.log') if node else ''
         judged = self.client.judge() if node != 'sim_node' else None
-        row = self._failed(EpisodeError('timeout', str(stuck), node, log_tail), start, judged)
         if node:
-            self.restart(node, why='did not answer in time')
-        return row
+            self.stuck.add(node)
+        return self._failed(EpisodeError('timeout', str(stuck), node, log_tail), start, judged)
 
     def heal(self) -> None:
-        """Start again every node that died since the last episode."""
-        for name in list(self.launcher.dead):
+        """Start again every node that died, or did not answer in time, since the last
+        episode."""
+        dead = set(self.launcher.dead)
+        for name in sorted(dead):
             self.restart(name, why='died')
+        for name in sorted(self.stuck - dead):
+            self.restart(name, why='did not answer in time')
+        self.stuck.clear()
 
     def restart(self, name: str, why: str) -> None:
         log(f"restarting node '{name}' ({why})")
