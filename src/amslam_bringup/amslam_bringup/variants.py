@@ -6,7 +6,9 @@ truth from the simulator) so that no number is mistaken for a learned agent's.
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from dataclasses import dataclass, field
+from typing import Any
 
 from amslam_bringup.graph import Overrides
 
@@ -36,7 +38,7 @@ class Variant:
 
 
 # Oracle perception reads the simulator's ground-truth depth and instance ids.
-_ORACLE_PERCEPTION = {'mapping_node': {'local_predictor': 'oracle', 'detector': 'oracle'},
+_ORACLE_PERCEPTION: dict[str, dict[str, Any]] = {'mapping_node': {'local_predictor': 'oracle', 'detector': 'oracle'},
                       'sim_node': {'publish_ground_truth': True}}
 _ORACLE_EXPLORE_PARTS = {
     'perception': 'oracle (ground-truth depth and instance ids)',
@@ -46,8 +48,8 @@ _ORACLE_EXPLORE_PARTS = {
 }
 
 
-def _merge(*layers: Overrides) -> dict[str, dict[str, object]]:
-    merged: dict[str, dict[str, object]] = {}
+def _merge(*layers: Mapping[str, Mapping[str, Any]]) -> dict[str, dict[str, Any]]:
+    merged: dict[str, dict[str, Any]] = {}
     for layer in layers:
         for node, params in layer.items():
             merged.setdefault(node, {}).update(params)
@@ -61,7 +63,7 @@ def _gt_nav(name: str, description: str, **execution: object) -> Variant:
     parts = {'perception': 'oracle', 'exploration': 'none',
              'navigation': 'oracle (expert actions)',
              'interaction': 'oracle (ground-truth masks of the target type)'}
-    return Variant(name, description, overrides, parts)  # type: ignore[arg-type]
+    return Variant(name, description, overrides, parts)
 
 
 def _oracle_explore(name: str, description: str, planner: dict[str, object] | None = None,
@@ -69,7 +71,7 @@ def _oracle_explore(name: str, description: str, planner: dict[str, object] | No
     overrides = _merge(_ORACLE_PERCEPTION,
                        {'exploration_node': {'policy': 'random'},
                         'planner_node': planner or {}, 'execution_node': execution or {}})
-    return Variant(name, description, overrides, dict(_ORACLE_EXPLORE_PARTS))  # type: ignore[arg-type]
+    return Variant(name, description, overrides, dict(_ORACLE_EXPLORE_PARTS))
 
 
 VARIANTS: dict[str, Variant] = {v.name: v for v in (
@@ -112,4 +114,4 @@ def variant(name: str, subgoals: str = 'oracle', seed: int = 0) -> Variant:
     parts = dict(base.parts)
     parts['subgoals'] = ('oracle (ground-truth subgoals and targets)' if subgoals == 'oracle'
                          else 'parser (learned subgoal and target object parsers)')
-    return Variant(base.name, base.purpose, overrides, parts)  # type: ignore[arg-type]
+    return Variant(base.name, base.purpose, overrides, parts)

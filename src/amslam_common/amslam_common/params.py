@@ -72,7 +72,12 @@ def specs(cls: type) -> dict[str, tuple[Any, ParamSpec]]:
         spec = f.metadata.get('param')
         if spec is None:
             raise TypeError(f'{cls.__name__}.{f.name} is not declared with param()')
-        default = f.default if f.default is not dataclasses.MISSING else f.default_factory()  # type: ignore[misc]
+        if f.default is not dataclasses.MISSING:
+            default = f.default
+        elif f.default_factory is not dataclasses.MISSING:
+            default = f.default_factory()
+        else:
+            raise TypeError(f'{cls.__name__}.{f.name} has no default')
         out[f.name] = (default, spec)
     return out
 

@@ -4,14 +4,22 @@ from __future__ import annotations
 
 import sys
 import time
-from typing import TextIO
+from typing import Protocol
+
+
+class TextSink(Protocol):
+    """Where a progress bar draws (a text stream: sys.stderr, a file, :class:`NullStream`)."""
+
+    def write(self, text: str, /) -> int: ...
+
+    def flush(self) -> None: ...
 
 
 class Progress:
     """``label [#####-----]  52%  520/1000  1m03s<0m58s  loss 0.213`` redrawn in place."""
 
     def __init__(self, total: int, label: str = '', width: int = 24,
-                 stream: TextIO | None = None, min_interval_s: float = 0.25) -> None:
+                 stream: TextSink | None = None, min_interval_s: float = 0.25) -> None:
         self.total, self.label, self.width = max(total, 1), label, width
         self.stream = stream if stream is not None else sys.stderr
         self.min_interval_s = min_interval_s

@@ -86,7 +86,7 @@ class Registry(Generic[T]):
             module, attribute = self._lazy[name].split(':', 1)
             factory = getattr(importlib.import_module(module), attribute)
             self._factories[name] = factory
-            return factory  # type: ignore[no-any-return]
+            return factory
         raise UnknownImplementationError(
             f"unknown {self.role} {name!r} (known: {', '.join(self.names()) or 'none'})")
 

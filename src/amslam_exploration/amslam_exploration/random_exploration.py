@@ -80,7 +80,7 @@ class RandomExplorationPolicy(ExplorationPolicy):
             last_pose, last_action = self._last
             if last_action == 'MoveAhead' and (last_pose.row, last_pose.col) == (pose.row,
                                                                                  pose.col):
-                self.blocked.add(tuple(last_pose))
+                self.blocked.add((last_pose.row, last_pose.col, last_pose.rot))
         action = self._decide(observation, pose)
         self._last = (pose, action)
         return action

@@ -337,6 +337,7 @@ class ExecutionNode(Node):
             raise RobotError('no agent state received (is sim_node up and reset?)')
         with self._cv:
             first = self._latest
+            assert first is not None  # waited for above
             self._episode.to_map(WorldPose(first.x, first.y, first.rotation))
         try:
             subgoals = self._source().subgoals(list(request.task.instructions))

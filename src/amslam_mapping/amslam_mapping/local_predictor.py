@@ -139,11 +139,11 @@ class OracleLocalPredictor(LocalPredictor):
             return
         self._id_channel = channels
         self._counts.clear()
-        known = [i for i, c in channels.items() if c is not None and i >= 0]
+        known = {i: c for i, c in channels.items() if c is not None and i >= 0}
         # channel of id i at _lut[i]; ids outside [0, max] read the -1 sentinel at the end
         self._lut = np.full((max(known) + 2) if known else 1, -1, dtype=np.int64)
-        for i in known:
-            self._lut[i] = channels[i]
+        for i, c in known.items():
+            self._lut[i] = c
 
     def _channels_of(self, ids: np.ndarray) -> np.ndarray:
         """Map channel (-1 for none) of every pixel of an ``int [H, W]`` id image."""

@@ -239,7 +239,8 @@ class MappingNode(Node):
             self.get_logger().warning('a new episode started without /amslam/mapping/reset: '
                                       'starting a new map')
         self.pipeline.reset()
-        self.get_logger().info(f'map started at world pose {tuple(self.sync.episode.start)}')
+        start = self.sync.episode.start
+        self.get_logger().info(f'map started at world pose {tuple(start) if start else None}')
 
     def _frame(self, released: ReleasedFrame, state: AgentState) -> CameraFrame:
         items = released.items

@@ -102,7 +102,7 @@ def source_description(split: str | None, data: str | Path | None,
     if data is not None:
         path = Path(data).resolve()
     else:
-        name = split[len(alfred_data.SPLIT_PREFIX):]
+        name = (split or '')[len(alfred_data.SPLIT_PREFIX):]
         file = 'train' if name in ('train', 'dev_unseen') else name
         path = alfred_data.data_dir(directory) / f'{file}.jsonl.gz'
     return {'file': str(path), 'sha256': file_sha256(path)}

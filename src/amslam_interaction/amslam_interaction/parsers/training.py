@@ -166,7 +166,7 @@ def fit(task: Task, train_rows: Sequence[Any], vocab: Vocabulary,
     assert best_state is not None
     model.load_state_dict(best_state)
     model.eval()
-    best_epoch = max(history, key=lambda r: r['dev_score'])['epoch']
+    best_epoch = max(history, key=lambda r: float(r['dev_score']))['epoch']  # type: ignore[arg-type]
     info = {'train_seconds': round(time.monotonic() - start, 1),
             'train_cpu_seconds': round(time.process_time() - cpu_start, 1),
             'host_load_average': _load_average(), 'best_epoch': best_epoch,

@@ -63,7 +63,7 @@ class Context:
         sel = mask & (self.frame.instance_ids == obj.instance_id)
         up = sel & (self.frame.face == 5)
         pts = self.points(up if up.any() else sel)
-        return tuple(pts.mean(axis=0)) if len(pts) else None  # type: ignore[return-value]
+        return tuple(pts.mean(axis=0)) if len(pts) else None
 
 
 @dataclass(frozen=True)

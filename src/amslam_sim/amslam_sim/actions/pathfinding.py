@@ -36,7 +36,7 @@ class DistanceField:
 
     def cell_reached(self) -> np.ndarray:
         """bool [ni, nj]: cells reachable in some rotation."""
-        return (self.dist >= 0).any(axis=2)
+        return np.asarray((self.dist >= 0).any(axis=2))
 
     def actions_to(self, i: int, j: int, rotation_deg: int) -> list[str]:
         """The actions of a shortest path to (i, j, r) (ValueError when unreachable). Walking

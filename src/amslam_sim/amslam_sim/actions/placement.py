@@ -106,7 +106,7 @@ def _choose(cands: np.ndarray, prefer: tuple[float, float] | None,
     if rng is not None:
         return cands[int(rng.integers(len(cands)))]
     if prefer is None:
-        prefer = tuple(cands.mean(axis=0))  # type: ignore[assignment]
+        prefer = tuple(cands.mean(axis=0))
     d = np.hypot(cands[:, 0] - prefer[0], cands[:, 1] - prefer[1])
     return cands[int(np.argmin(d))]
 

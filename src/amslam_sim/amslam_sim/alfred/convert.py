@@ -156,7 +156,7 @@ def convert(root: Path, out: Path, splits_to_convert: list[str] | None = None,
         files = sorted((json_root / split).glob('*/*/traj_data.json'))
         if not files:
             raise ConvertError(f'no trajectories in {json_root / split}')
-        bar = Progress(len(files), f'convert {split}', stream=None if not quiet else NullStream())
+        bar = Progress(len(files), f'convert {split}', stream=NullStream() if quiet else None)
         with gzip.open(out / f'{split}.jsonl.gz', 'wt', encoding='utf-8') as stream:
             for path in files:
                 traj = json.loads(path.read_text())

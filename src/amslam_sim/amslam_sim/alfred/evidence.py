@@ -186,7 +186,8 @@ class EvidenceCollector:
             if oid in movable and oid not in moved:
                 p = poses[movable[oid]]['position']
                 world = to_world((float(p['x']), float(p['y']), float(p['z'])), floor)
-                self._sight[fp].add((pose, tuple(round(v, 3) for v in world)))  # type: ignore
+                x, y, z = (round(v, 3) for v in world)
+                self._sight[fp].add((pose, (x, y, z)))
             if low['api_action']['action'] in ('PickupObject', 'PutObject'):
                 moved.add(str(low['api_action'].get('objectId', '')))
             if not oid or oid in movable or is_piece(oid):
@@ -197,13 +198,14 @@ class EvidenceCollector:
             args = low.get('discrete_action', {}).get('args')
             bbox = args.get('bbox') if isinstance(args, dict) else None
             if bbox and len(bbox) == 4:
-                fixed[oid].views.append((pose, tuple(int(v) for v in bbox)))  # type: ignore
+                b0, b1, b2, b3 = (int(v) for v in bbox)
+                fixed[oid].views.append((pose, (b0, b1, b2, b3)))
         self._labelled(traj, fixed, movable, floor)
         for pose in traj['scene']['object_poses']:
             p = pose['position']
             world = to_world((float(p['x']), float(p['y']), float(p['z'])), floor)
-            self._samples[fp].add((pose['objectName'].split('_')[0],
-                                   tuple(round(v, 2) for v in world)))  # type: ignore[misc]
+            x, y, z = (round(v, 2) for v in world)
+            self._samples[fp].add((pose['objectName'].split('_')[0], (x, y, z)))
 
     @staticmethod
     def _labelled(traj: dict[str, Any], fixed: dict[str, FixedEvidence],

@@ -148,9 +148,10 @@ def _levels(specs: dict[str, FixedSpec]) -> None:
             top = max([z for _t, (_x, _y, z) in spec.contents] + [0.0])
             spec.z0, spec.height, spec.level = 0.0, max(t.height, top + 0.3), 0.12
         elif kind == 'BathtubBasin':
-            level = _median_level(spec)
+            median = _median_level(spec)
             spec.z0, spec.height = 0.0, max(0.3, az + 0.12)
-            spec.level = min(max(0.05, level if level is not None else az - 0.2), spec.height - 0.1)
+            spec.level = min(max(0.05, median if median is not None else az - 0.2),
+                             spec.height - 0.1)
         elif t.floor_standing:
             spec.z0, spec.height, spec.level = 0.0, t.height, t.level
         elif kind in ('CounterTop', 'Shelf'):

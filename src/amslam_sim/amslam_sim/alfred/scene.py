@@ -120,7 +120,7 @@ def _shelf_board(spec: FixedSpec) -> SceneObject:
                        facing_deg=spec.facing_deg)
 
 
-def _options(spec: FixedSpec) -> dict[str, object]:
+def _options(spec: FixedSpec) -> dict[str, Any]:
     if spec.object_type == 'Cabinet':
         return {'bottom': max(0.02, spec.level - spec.z0)}
     if spec.object_type in ('Sofa', 'ArmChair'):

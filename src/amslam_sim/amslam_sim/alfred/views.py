@@ -54,7 +54,7 @@ def rim_footprint(views: list[tuple[GridPose, tuple[int, int, int, int]]],
         ri, rj = heading((pose.rotation_deg + 90) % 360)
         vc = (v0 + v1) / 2
         uc = (u0 + u1) / 2
-        probes = []
+        probes: list[tuple[tuple[float, float], tuple[int, int]]] = []
         if v1 < SIZE_PX - BORDER_PX:
             probes.append(((uc, v1), (-di, -dj)))   # near rim
         if v0 > BORDER_PX:

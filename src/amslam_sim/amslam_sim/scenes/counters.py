@@ -66,7 +66,8 @@ def _fill_module(fur: Furnisher, counter: Placed, depth_m: float, height: float,
         stove(fur, counter, a0, a1, height)
 
 
-def _sub(frame: FurnitureFrame, a0: float, a1: float, d0: float, d1: float) -> tuple[float, ...]:
+def _sub(frame: FurnitureFrame, a0: float, a1: float, d0: float,
+         d1: float) -> tuple[float, float, float, float]:
     b = frame.box(a0, a1, d0, d1, 0, 0)
     return b.lo[0], b.lo[1], b.hi[0], b.hi[1]
 

@@ -7,6 +7,7 @@ free (deep enough to stand outside its door's sweep), so every receptacle stays 
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
@@ -59,7 +60,7 @@ class Furnisher:
 
     def wall_unit(self, object_type: str, length: int, depth: int, height: float,
                   rows: int | None = None, walls: tuple[str, ...] = WALLS,
-                  required: bool = False, **options: object) -> Placed | None:
+                  required: bool = False, **options: Any) -> Placed | None:
         """A unit with its back to a wall, ``length`` x ``depth`` cells, facing into the room."""
         rows = keep_rows(object_type) if rows is None else rows
         for wall, t in self.wall_slots(length, depth, walls):
@@ -78,7 +79,7 @@ class Furnisher:
     # -- free-standing units --------------------------------------------------------------------
     def free_unit(self, object_type: str, width: int, depth: int, height: float, ring: int = 1,
                   facing: int | None = None, required: bool = False,
-                  **options: object) -> Placed | None:
+                  **options: Any) -> Placed | None:
         """A unit away from the walls with a ``ring`` of cells around it kept free."""
         facing = int(self.rng.choice([0, 90, 180, 270])) if facing is None else facing
         w, d = (width, depth) if facing in (0, 180) else (depth, width)
@@ -97,7 +98,7 @@ class Furnisher:
         return None
 
     def beside(self, anchor: Placed, object_type: str, length: int, depth: int, height: float,
-               **options: object) -> Placed | None:
+               **options: Any) -> Placed | None:
         """A wall unit right next to another one on the same wall (a side table by a bed)."""
         if anchor.wall is None:
             return None
@@ -115,7 +116,7 @@ class Furnisher:
         return None
 
     def in_front(self, anchor: Placed, object_type: str, width: int, depth: int, height: float,
-                 gap: int = 0, facing: int | None = None, **options: object) -> Placed | None:
+                 gap: int = 0, facing: int | None = None, **options: Any) -> Placed | None:
         """A unit in front of another, centred on it (a coffee table before a sofa, a chair at a
         desk); ``facing`` defaults to looking back at the anchor."""
         r, f = anchor.rect, anchor.facing_deg
@@ -139,7 +140,7 @@ class Furnisher:
 
     def chairs_around(self, table: Placed, n: int) -> list[Placed]:
         """Up to ``n`` chairs (2 x 2 cells) along the long sides of a table, facing it."""
-        r, out = table.rect, []
+        r, out = table.rect, list[Placed]()
         long_x = (r.i1 - r.i0) >= (r.j1 - r.j0)
         sides = ([(0, r.j0 - 2), (180, r.j1)] if long_x else [(90, r.i0 - 2), (270, r.i1)])
         for facing, pos in sides:
@@ -157,7 +158,7 @@ class Furnisher:
     # -- clutter --------------------------------------------------------------------------------
     def clutter(self, types: list[str], n: int) -> list[SceneObject]:
         """Floor objects in single free cells, keeping the free cells connected."""
-        out = []
+        out: list[SceneObject] = []
         cells = self.plan.free_cells()
         for k in self.rng.permutation(len(cells)):
             if len(out) >= n:

@@ -86,10 +86,11 @@ def start_pose(scene: Scene, rng: np.random.Generator) -> Pose:
     cells = np.argwhere(grid)
     if not len(cells):
         raise LayoutError(f'{scene.name}: no navigable cell')
-    best = navigation.reachable(grid, tuple(cells[0]))  # type: ignore[arg-type]
+    best = navigation.reachable(grid, (int(cells[0][0]), int(cells[0][1])))
     left = grid & ~best
     while left.any():
-        comp = navigation.reachable(grid, tuple(np.argwhere(left)[0]))  # type: ignore[arg-type]
+        i, j = (int(v) for v in np.argwhere(left)[0])
+        comp = navigation.reachable(grid, (i, j))
         best = comp if comp.sum() > best.sum() else best
         left &= ~comp
     cells = np.argwhere(best)

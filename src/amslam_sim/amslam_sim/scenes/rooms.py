@@ -7,6 +7,7 @@ a required piece that does not fit raises LayoutFailedError and the generator re
 from __future__ import annotations
 
 from collections.abc import Callable
+from typing import Any
 
 from amslam_sim.scenes.counters import appliances, counter_run, drawer_stack, plan_modules
 from amslam_sim.scenes.furnish import Furnisher, LayoutFailedError, Placed
@@ -97,7 +98,7 @@ def table_with_chairs(fur: Furnisher, w: tuple[int, int], d: tuple[int, int],
 
 
 def maybe(fur: Furnisher, p: float, object_type: str, length: int, depth: int, height: float,
-          **options: object) -> Placed | None:
+          **options: Any) -> Placed | None:
     return fur.wall_unit(object_type, length, depth, height, **options) if chance(fur, p) \
         else None
 
@@ -204,7 +205,9 @@ def bathroom(fur: Furnisher) -> None:
     length = between(fur, 2, 5)
     mods = plan_modules(fur.rng, length, ['sink'], ['cab', 'drw'])
     run = counter_run(fur, length, 2, 0.85, mods)
-    vanity = run[0]  # type: ignore[index]
+    assert run is not None  # required=True: a failure raises LayoutFailedError
+    vanity = run[0]
+    assert vanity.wall is not None  # a counter run stands against a wall
     fur.wall_fixture('Mirror', length, 1.1, 0.8, 0.02, max_below=1.0, at=(vanity.wall, vanity.t))
     if fur.wall_fixture('TowelHolder', 2, 1.1, 0.03, 0.08, max_below=1.0, need_front=True) is None:
         raise LayoutFailedError('no wall for the towel holder')

@@ -21,6 +21,7 @@ from __future__ import annotations
 
 from collections.abc import Callable, Iterator
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 
@@ -81,11 +82,11 @@ def _types(objs: list[SceneObject]) -> list[str]:
     return sorted({o.object_type for o in objs})
 
 
-def _pick(rng: np.random.Generator, items: list):  # type: ignore[no-untyped-def]
+def _pick(rng: np.random.Generator, items: list[Any]) -> Any:
     return items[int(rng.integers(len(items)))]
 
 
-def _shuffled(rng: np.random.Generator, items: list) -> list:  # type: ignore[type-arg]
+def _shuffled(rng: np.random.Generator, items: list[Any]) -> list[Any]:
     return [items[k] for k in rng.permutation(len(items))]
 
 

@@ -78,7 +78,8 @@ def components(grid: np.ndarray) -> int:
     """Number of 4-connected components of free cells."""
     left, n = grid.copy(), 0
     while left.any():
-        start = tuple(int(v) for v in np.argwhere(left)[0])
+        i, j = (int(v) for v in np.argwhere(left)[0])
+        start = (i, j)
         left &= ~reachable(grid, start)
         n += 1
     return n
