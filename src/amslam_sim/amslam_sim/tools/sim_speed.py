@@ -6,6 +6,10 @@ the ``varied`` appearance (the default: materials, texture, lighting, sensor noi
 ``flat`` one, alternating between them in the same run so that both see the same machine load,
 then measures how the cost grows when extra boxes are added to a scene. The process is pinned to
 one CPU core (``cpu`` in the output) where the OS allows it.
+
+Top-level figures (``steps_per_s_300``: varied, ``flat_steps_per_s_300``, ``varied_over_flat_300``
+and the 128 ones) are wall-clock rates; ``wall_time`` has them per room and ``cpu_time`` the
+same from the thread's CPU time, which other processes on a shared machine do not inflate.
 """
 
 from __future__ import annotations
@@ -46,17 +50,23 @@ def _changing(sim: Simulator, action: str) -> str:
     return action
 
 
-def walk_rate(sim: Simulator, steps: int, seed: int = 0) -> float:
-    """Steps per second of step() + observe() along a fixed random walk; every step changes the
-    pose, so every observe() renders a new frame."""
+def walk_seconds(sim: Simulator, steps: int, seed: int = 0) -> tuple[float, float]:
+    """(wall, CPU) seconds of ``steps`` step() + observe() along a fixed random walk; every step
+    changes the pose, so every observe() renders a new frame. CPU time is this thread's: what
+    the walk costs one core, whatever else the machine runs."""
     rng = np.random.default_rng(seed)
     actions = [WALK[k] for k in rng.integers(len(WALK), size=steps)]
     sim.observe()
-    t0 = time.perf_counter()
+    t0, c0 = time.perf_counter(), time.thread_time()
     for a in actions:
         sim.step(_changing(sim, a))
         sim.observe()
-    return steps / (time.perf_counter() - t0)
+    return time.perf_counter() - t0, time.thread_time() - c0
+
+
+def walk_rate(sim: Simulator, steps: int, seed: int = 0) -> float:
+    """Steps per wall-clock second along the walk of :func:`walk_seconds`."""
+    return steps / walk_seconds(sim, steps, seed)[0]
 
 
 APPEARANCES = ('varied', 'flat')
@@ -69,26 +79,36 @@ def _fresh(size: int, appearance: str = 'varied') -> Simulator:
     return Simulator(cfg)
 
 
-def rate_for_size(size: int, steps: int) -> dict[str, dict[str, float]]:
-    """Steps/s per appearance and room type: each scene walked ``ROUNDS`` times per appearance,
-    alternating, ``steps / ROUNDS`` steps each (the rate is total steps over total time)."""
+def rate_for_size(size: int, steps: int) -> dict[str, dict[str, dict[str, float]]]:
+    """Steps/s by clock ('wall', 'cpu'), appearance and room type: each scene walked ``ROUNDS``
+    times per appearance, alternating, ``steps / ROUNDS`` steps each (total steps over total
+    time)."""
     sims = {a: _fresh(size, a) for a in APPEARANCES}
-    rates: dict[str, dict[str, float]] = {a: {} for a in APPEARANCES}
+    rates: dict[str, dict[str, dict[str, float]]] = {
+        clock: {a: {} for a in APPEARANCES} for clock in ('wall', 'cpu')}
     per_round = max(1, steps // ROUNDS)
     for index in SCENES:
-        seconds = dict.fromkeys(APPEARANCES, 0.0)
+        seconds = {a: np.zeros(2) for a in APPEARANCES}
         for a in APPEARANCES:
             room = procedural.start(sims[a], 'train', index).room_type
         for k in range(ROUNDS):
             for a in APPEARANCES:
-                seconds[a] += per_round / walk_rate(sims[a], per_round, seed=k)
+                seconds[a] += walk_seconds(sims[a], per_round, seed=k)
         for a in APPEARANCES:
-            rates[a][room] = round(ROUNDS * per_round / seconds[a], 1)
+            for clock, spent in zip(('wall', 'cpu'), seconds[a], strict=True):
+                rates[clock][a][room] = round(ROUNDS * per_round / float(spent), 1)
     return rates
 
 
 def _mean(rates: dict[str, float]) -> float:
     return round(float(np.mean(list(rates.values()))), 1)
+
+
+def summary(rates: dict[str, dict[str, float]]) -> dict[str, object]:
+    """Mean steps/s of each appearance over the rooms, their ratio, and the rooms."""
+    varied, flat = _mean(rates['varied']), _mean(rates['flat'])
+    return {'varied': varied, 'flat': flat, 'varied_over_flat': round(varied / flat, 3),
+            'per_room': rates}
 
 
 @contextmanager
@@ -136,14 +156,14 @@ def main(argv: list[str] | None = None) -> None:
     with one_core() as cpu:
         r300, r128 = rate_for_size(300, args.steps), rate_for_size(128, args.steps)
         scaled = scaling(300, args.steps // 2)
-    v300, f300 = _mean(r300['varied']), _mean(r300['flat'])
-    v128, f128 = _mean(r128['varied']), _mean(r128['flat'])
+    wall = {size: summary(r['wall']) for size, r in (('300', r300), ('128', r128))}
+    cpu = {size: summary(r['cpu']) for size, r in (('300', r300), ('128', r128))}
     print(json.dumps({
-        'steps_per_s_300': v300, 'steps_per_s_128': v128,
-        'flat_steps_per_s_300': f300, 'flat_steps_per_s_128': f128,
-        'varied_over_flat_300': round(v300 / f300, 3),
-        'varied_over_flat_128': round(v128 / f128, 3),
-        'per_room_300': r300, 'per_room_128': r128,
+        'steps_per_s_300': wall['300']['varied'], 'steps_per_s_128': wall['128']['varied'],
+        'flat_steps_per_s_300': wall['300']['flat'], 'flat_steps_per_s_128': wall['128']['flat'],
+        'varied_over_flat_300': wall['300']['varied_over_flat'],
+        'varied_over_flat_128': wall['128']['varied_over_flat'],
+        'cpu_time': cpu, 'wall_time': wall,
         'scaling_300': scaled,
         'steps': args.steps, 'cpu': cpu, 'python': platform.python_version(),
         'numpy': np.__version__,
