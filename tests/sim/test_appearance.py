@@ -235,3 +235,25 @@ def test_flat_keeps_the_flat_colours() -> None:
     obs = sim.observe()
     iid = sim.scene.get(cab).instance_id
     assert len(np.unique(obs.rgb[obs.instance_ids == iid], axis=0)) <= 3   # one per face seen
+
+
+def test_the_docs_grid_shows_flat_and_varied(monkeypatch) -> None:
+    from amslam_sim.tools import appearance_grid
+
+    monkeypatch.setattr(appearance_grid.alfred_data, 'has_data', lambda: False)
+    picture = appearance_grid.grid(size=24)
+    label = appearance_grid.LABEL_PX
+    assert picture.shape == (3 * label + 2 * 24, 5 * 24, 3)
+    flat, varied = picture[2 * label:2 * label + 24], picture[3 * label + 24:]
+    assert not np.array_equal(flat, varied)
+
+
+def test_sim_speed_reports_both_appearances(capsys) -> None:
+    import json
+
+    from amslam_sim.tools import sim_speed
+
+    sim_speed.main(['--steps', '4'])
+    out = json.loads(capsys.readouterr().out)
+    assert out['flat_steps_per_s_300'] > 0 and out['varied_over_flat_300'] > 0
+    assert set(out['cpu_time']['300']['per_room']) == {'varied', 'flat'}
