@@ -260,8 +260,8 @@ class Simulator:
         best = np.full(int(ids.max()) + 1, np.inf)
         np.minimum.at(best, ids, f.reach.ravel())
         by_iid = self.scene.by_instance()
-        return {by_iid[i].object_id: float(best[i]) for i in np.flatnonzero(best <= limit)
-                if i in by_iid}
+        return {by_iid[int(i)].object_id: float(best[i])
+                for i in np.flatnonzero(best <= limit) if int(i) in by_iid}
 
     def object_metadata(self) -> list[dict[str, object]]:
         """ALFRED-like metadata of every object: objectId, objectType, states, parentReceptacles,
@@ -412,6 +412,7 @@ class Simulator:
 
     def _context(self) -> Context:
         f = self._frame()
+        pose = self.camera_pose()
         return Context(self.scene, f, self._episode.pose.xy, self._episode.held,
                        self.config.visibility_distance_m,
-                       points=lambda sel: self.renderer.world_points(f.pose, f.depth, sel))
+                       points=lambda sel: self.renderer.world_points(pose, f.depth, sel))

@@ -51,7 +51,7 @@ def alfred_views() -> list[tuple[str, Scene, tuple[str, ...], int]]:
 
 def procedural_views() -> list[tuple[str, Scene, tuple[str, ...], int]]:
     sim = Simulator()
-    out = []
+    out: list[tuple[str, Scene, tuple[str, ...], int]] = []
     for index in (0, 27, 54, 81, 5):
         info = procedural.start(sim, 'train', index)
         out.append((info.name, sim.scene.copy(), ('RotateRight', 'LookDown'), index))

@@ -75,7 +75,7 @@ def expert_frames(split: str, sampling: Sampling, appearance: str,
     chosen = select(len(refs), None, sampling.trajectories)
     sim = Simulator(SimConfig(width=sampling.size, height=sampling.size, appearance=appearance))
     bar = Progress(len(chosen), f'{split} {appearance}',
-                   stream=None if progress else NullStream())  # type: ignore[arg-type]
+                   stream=None if progress else NullStream())
     for k in chosen:
         spec = provider.trajectory_episode(provider.store.trajectory(refs[k]), split, k)
         sim.reset_scene(spec.scene, split, k, copy=False)

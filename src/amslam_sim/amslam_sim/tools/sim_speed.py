@@ -153,7 +153,7 @@ def main(argv: list[str] | None = None) -> None:
     p = argparse.ArgumentParser(description=__doc__)
     p.add_argument('--steps', type=int, default=300, help='steps per scene and size')
     args = p.parse_args(argv)
-    with one_core() as cpu:
+    with one_core() as pinned:
         r300, r128 = rate_for_size(300, args.steps), rate_for_size(128, args.steps)
         scaled = scaling(300, args.steps // 2)
     wall = {size: summary(r['wall']) for size, r in (('300', r300), ('128', r128))}
@@ -165,7 +165,7 @@ def main(argv: list[str] | None = None) -> None:
         'varied_over_flat_128': wall['128']['varied_over_flat'],
         'cpu_time': cpu, 'wall_time': wall,
         'scaling_300': scaled,
-        'steps': args.steps, 'cpu': cpu, 'python': platform.python_version(),
+        'steps': args.steps, 'cpu': pinned, 'python': platform.python_version(),
         'numpy': np.__version__,
     }, indent=2))
 

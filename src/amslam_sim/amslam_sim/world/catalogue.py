@@ -141,7 +141,8 @@ def _palette() -> dict[str, tuple[int, int, int]]:
         if name in colours:
             continue
         best = int(np.argmax(dist))
-        colours[name] = tuple(int(c) for c in grid[best])
+        r, g, b = (int(c) for c in grid[best])
+        colours[name] = (r, g, b)
         dist = np.minimum(dist, np.linalg.norm(grid - grid[best], axis=1))
     return colours
 
