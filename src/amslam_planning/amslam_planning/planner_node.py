@@ -4,6 +4,8 @@ Subscribes to ``/amslam/semantic_map`` and ``/amslam/small_objects`` (latched) a
 ``/amslam/agent_state``, whose poses give the cells the agent has stood on this episode (the
 planner adds them to the post-processed navigable area, see amslam_planning.online_planner).
 
+Publishes each planned waypoint on ``/amslam/planning/waypoint`` (latched, for viewers).
+
 Service ``/amslam/plan_to_object`` (PlanToObject): the waypoint of ``target`` (container
 fallback) and the Dijkstra actions from the start pose, avoiding the request's blocked MoveAhead
 transitions ``(blocked_rows[k], blocked_cols[k], blocked_rotations[k])``, planned on a map at
@@ -52,6 +54,7 @@ from amslam_planning.online_planner import OnlinePlanner, free_cells, start_boxe
 from amslam_planning.waypoints import Waypoint, WaypointConfig, WaypointGenerator
 
 SERVICE = '/amslam/plan_to_object'
+WAYPOINT_TOPIC = '/amslam/planning/waypoint'
 NO_CONTAINER = ('', 'None', 'none')
 Codes = PlanToObject.Response
 
@@ -102,6 +105,8 @@ class PlannerNode(Node):
                                  callback_group=topics)
         self.create_service(PlanToObject, SERVICE, self._on_plan,
                             callback_group=MutuallyExclusiveCallbackGroup())
+        # the last planned waypoint, latched, for viewers (Foxglove, ros2 topic echo)
+        self.pub_waypoint = self.create_publisher(WaypointMsg, WAYPOINT_TOPIC, LATCHED_QOS)
         c = self.config
         self.get_logger().info(
             f'planner_node ready: object-map waypoints {c.use_object_map}, instance-mask '
@@ -180,6 +185,7 @@ class PlannerNode(Node):
             raise PlanRequestError(Codes.NO_PATH, str(err)) from err
         response.success, response.error_code = True, ''
         response.waypoint = waypoint_msg(plan.waypoint)
+        self.pub_waypoint.publish(response.waypoint)
         response.actions = list(plan.actions)
         response.message = (f'{len(plan.actions)} actions to {tuple(plan.waypoint.pose)}: '
                             f'{plan.waypoint.reason}'
