@@ -150,6 +150,7 @@ def test_sensor_noise_is_bounded_zero_mean_and_fixed_by_seed_and_step() -> None:
     a, b, c = (add_sensor_noise(rgb, 5, 3), add_sensor_noise(rgb, 5, 3),
                add_sensor_noise(rgb, 5, 4))
     assert np.array_equal(a, b) and not np.array_equal(a, c)
+    assert not np.array_equal(a, add_sensor_noise(rgb, 5, 3, 'another view'))
     diff = a.astype(int) - 128
     assert np.abs(diff).max() <= NOISE_MAX and abs(diff.mean()) < 0.2 and diff.std() > 1
 

@@ -231,14 +231,15 @@ class Simulator:
 
     def observe(self) -> Observation:
         """The current frame; with the varied appearance its RGB carries sensor noise, fixed by
-        the episode (appearance seed) and the step count."""
+        the episode (appearance seed), the step count and the camera pose (frames taken at one
+        step from poses set with :meth:`set_agent_pose` get their own noise)."""
         f = self._frame()
         look = self.appearance()
         if look is None:
             return Observation(f.rgb, f.depth, f.instance_ids)
-        steps = self._episode.steps
-        key = (self.scene.version, self.camera_pose(), steps)
-        rgb = self._cached('noisy', key, lambda: add_sensor_noise(f.rgb, look.seed, steps))
+        steps, pose = self._episode.steps, self.camera_pose()
+        rgb = self._cached('noisy', (self.scene.version, pose, steps), lambda: add_sensor_noise(
+            f.rgb, look.seed, steps, pose.x, pose.y, pose.rotation_deg, pose.horizon_deg))
         return Observation(rgb, f.depth, f.instance_ids)
 
     def instance_table(self) -> dict[int, InstanceInfo]:

@@ -186,11 +186,12 @@ def _noise_buffer(n: int) -> np.ndarray:
 _NOISE_PAD = 1 << 16
 
 
-def add_sensor_noise(rgb: np.ndarray, seed: int, step: int) -> np.ndarray:
+def add_sensor_noise(rgb: np.ndarray, seed: int, step: int, *view: object) -> np.ndarray:
     """uint8 [H, W, 3]: ``rgb`` (values in [NOISE_MAX, 255 - NOISE_MAX]) plus zero-mean noise of
-    at most NOISE_MAX levels per channel, the same for the same (seed, step); a new array."""
+    at most NOISE_MAX levels per channel, the same for the same (seed, step, view); ``view``
+    (e.g. the camera pose) tells apart frames taken at one step; a new array."""
     n = rgb.size
-    start = stable_seed('noise', seed, step) % _NOISE_PAD
+    start = stable_seed('noise', seed, step, *view) % _NOISE_PAD
     out = rgb + _noise_buffer(n)[start:start + n].reshape(rgb.shape)
     out -= np.uint8(NOISE_MAX)
     return out
