@@ -25,6 +25,9 @@ from amslam_common.services import service_handler, topic_handler
 from amslam_common.spin import spin_node
 from amslam_msgs.msg import AgentState, ExplorationCommand, InstanceTable, Subgoal, Task
 from amslam_msgs.srv import Evaluate, ExpertNavigation, GetObjectMask, GetSubgoals, Reset, Step
+from amslam_sim.alfred.data import SPLIT_PREFIX, has_data
+from amslam_sim.alfred.replica import BackgroundPreload
+from amslam_sim.alfred.replica import provider as alfred_provider
 from amslam_sim.benchmark.registry import TaskSpec
 from amslam_sim.render.appearance import APPEARANCES
 from amslam_sim.session import EpisodeSession, SessionError
@@ -48,6 +51,9 @@ class SimParameters:
     appearance: str = param('varied', 'camera look: varied (materials per instance, texture, '
                             'lighting, sensor noise) or flat (one colour per type)',
                             choices=APPEARANCES)
+    preload_alfred: bool = param(True, 'read the ALFRED data in the background at start (when '
+                                 'there is a data directory), so that the first alfred_* reset '
+                                 'is quick')
 
 
 def task_msg(task: TaskSpec) -> Task:
@@ -84,6 +90,10 @@ class SimNode(Node):
         self.publish_topdown = self.params.publish_topdown
         self.session = EpisodeSession(SimConfig(width=width, height=height,
                                                 appearance=self.params.appearance))
+        self.preload: BackgroundPreload | None = None
+        if self.params.preload_alfred and has_data():
+            self.preload = BackgroundPreload(alfred_provider()).start()
+            self.get_logger().info('reading the ALFRED data in the background')
         self._last_stamp_ns = 0
         self._last_seq = 0
         self._make_publishers()
@@ -118,6 +128,13 @@ class SimNode(Node):
     # -- services -------------------------------------------------------------------------------
     @service_handler
     def on_reset(self, request: Reset.Request, response: Reset.Response) -> Reset.Response:
+        preload = self.preload
+        if preload is not None and request.split.startswith(SPLIT_PREFIX) and preload.running:
+            self.get_logger().info(
+                f'reset {request.split} {request.index} waits for the ALFRED data, being read in '
+                f'the background for {preload.running_for_s():.1f} s so far')
+            preload.wait()
+            self.get_logger().info(f'ALFRED data read ({preload.seconds:.1f} s); resetting')
         try:
             task = self.session.reset(request.split, int(request.index), int(request.seed))
         except SessionError as error:

@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import bisect
 import threading
+import time
 from dataclasses import dataclass
 from itertools import accumulate
 from typing import Any
@@ -56,16 +57,23 @@ class AlfredReplicaProvider:
         self._models: dict[str, FloorPlanModel] = {}
         self._offsets: dict[str, list[int]] = {}
         self._lock = threading.Lock()
+        self._store_lock = threading.Lock()
 
     # -- data -----------------------------------------------------------------------------------
     @property
     def store(self) -> AlfredStore:
-        if self._store is None:
-            try:
-                self._store = store(self.directory)
-            except AlfredDataError as error:
-                raise AlfredUnavailableError(str(error)) from error
-        return self._store
+        with self._store_lock:  # one reader when a preload and a reset ask at once
+            if self._store is None:
+                try:
+                    self._store = store(self.directory)
+                except AlfredDataError as error:
+                    raise AlfredUnavailableError(str(error)) from error
+            return self._store
+
+    def preload(self) -> None:
+        """Read the data and index every split now (what the first reset would do)."""
+        for split in self.store.split_names():
+            self.size(split)
 
     @property
     def data_directory(self) -> str:
@@ -127,6 +135,41 @@ class AlfredReplicaProvider:
             'annotation': annotation, 'source_path': traj.get('source_path', ''),
         }
         return EpisodeSpec(scene, task, extras)
+
+
+class BackgroundPreload:
+    """Reads a provider's data in a background thread (sim_node does it at start, so that the
+    first ALFRED reset does not take the whole read). A failure is kept in ``error`` and the
+    reset that needs the data reports it then."""
+
+    def __init__(self, replica: AlfredReplicaProvider) -> None:
+        self.replica = replica
+        self.error = ''
+        self.seconds = 0.0
+        self._started = 0.0
+        self._thread = threading.Thread(target=self._run, name='alfred-preload', daemon=True)
+
+    def start(self) -> BackgroundPreload:
+        self._started = time.monotonic()
+        self._thread.start()
+        return self
+
+    @property
+    def running(self) -> bool:
+        return self._thread.is_alive()
+
+    def running_for_s(self) -> float:
+        return time.monotonic() - self._started
+
+    def wait(self) -> None:
+        self._thread.join()
+
+    def _run(self) -> None:
+        try:
+            self.replica.preload()
+        except SimError as error:
+            self.error = str(error)
+        self.seconds = time.monotonic() - self._started
 
 
 _PROVIDERS: dict[str | None, AlfredReplicaProvider] = {}
