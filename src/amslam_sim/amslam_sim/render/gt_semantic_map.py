@@ -63,3 +63,50 @@ def semantic_map(scene: Scene, start: Pose | None = None, size: int = GRID) -> n
             j0, j1 = navigation.cell_span(box.lo[1], box.hi[1])
             out[ch] |= (wi >= i0) & (wi <= i1) & (wj >= j0) & (wj <= j1)
     return out
+
+
+# -- egocentric patches ---------------------------------------------------------------------------
+PATCH_DEPTH, PATCH_WIDTH = 10, 7
+"""The local patch of the Neural SLAM predictor: the agent's row and 9 ahead, 3 on each side."""
+
+
+def semantic_raster(scene: Scene, grid: np.ndarray | None = None) -> np.ndarray:
+    """bool [len(MAP_CHANNELS), ni, nj] over the scene's floor grid (``[i - origin_i, j -
+    origin_j]``, like :func:`amslam_sim.world.navigation.navigable`): the large types'
+    footprints (as in :func:`semantic_map`) and the navigable grid (``grid``, default computed)."""
+    ni, nj = scene.floor.shape
+    out = np.zeros((len(MAP_CHANNELS), ni, nj), dtype=bool)
+    out[NAVIGABLE_CHANNEL] = navigation.navigable(scene) if grid is None else grid
+    oi, oj = scene.origin
+    for obj in scene.objects.values():
+        ch = map_channel(obj.object_type)
+        if ch is None or is_hidden(scene, obj):
+            continue
+        for box in obj.boxes:
+            i0, i1 = navigation.cell_span(box.lo[0], box.hi[0])
+            j0, j1 = navigation.cell_span(box.lo[1], box.hi[1])
+            out[ch, max(i0 - oi, 0):max(i1 - oi + 1, 0), max(j0 - oj, 0):max(j1 - oj + 1, 0)] = 1
+    return out
+
+
+def patch_cells(i: int, j: int, rotation_deg: int) -> tuple[np.ndarray, np.ndarray]:
+    """World cells ``(i, j)``, int [10, 7] each, of the egocentric patch of an agent at cell
+    ``(i, j)`` facing ``rotation_deg``: row 9 is the agent's row, row 0 nine cells ahead, column
+    3 the agent's column, column 0 three cells to its left (the local predictor's layout)."""
+    r = rotation_deg % 360
+    s, c = _SIN[r], _COS[r]
+    rows, cols = np.mgrid[0:PATCH_DEPTH, 0:PATCH_WIDTH]
+    fwd, right = PATCH_DEPTH - 1 - rows, cols - PATCH_WIDTH // 2
+    return i + fwd * s + right * c, j + fwd * c - right * s
+
+
+def local_patch(raster: np.ndarray, origin: tuple[int, int], i: int, j: int,
+                rotation_deg: int) -> np.ndarray:
+    """bool [C, 10, 7]: the ground-truth egocentric patch cut from a :func:`semantic_raster`
+    (cells outside the raster are all False)."""
+    wi, wj = patch_cells(i, j, rotation_deg)
+    a, b = wi - origin[0], wj - origin[1]
+    inside = (a >= 0) & (a < raster.shape[1]) & (b >= 0) & (b < raster.shape[2])
+    out = np.zeros((raster.shape[0], PATCH_DEPTH, PATCH_WIDTH), dtype=bool)
+    out[:, inside] = raster[:, a[inside], b[inside]]
+    return out
