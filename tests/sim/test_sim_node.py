@@ -100,6 +100,23 @@ def test_reset_publishes_task_and_first_frame(sim: Client) -> None:
     assert (image.width, image.height, image.encoding) == (300, 300, 'rgb8')
 
 
+def test_the_latest_agent_state_is_latched_for_a_late_echo(sim: Client) -> None:
+    import subprocess
+
+    sim.reset('valid_unseen', 0, 0)
+    assert sim.step('RotateRight').success
+    sim.reset('valid_unseen', 1, 0)
+    echo = subprocess.Popen([ROS2, 'topic', 'echo', '/amslam/agent_state', '--once'],
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    try:  # keep this test's own readers acknowledging while the echo runs
+        assert sim.spin_until(lambda: echo.poll() is not None, timeout_s=60)
+        out, err = echo.communicate(timeout=10)
+    finally:
+        echo.kill()
+    assert echo.returncode == 0, err
+    assert 'step_count: 0' in out and 'last_action: Reset' in out, out
+
+
 def test_move_steps_and_states_match(sim: Client) -> None:
     sim.reset('valid_unseen', 0, 0)
     reply = sim.step('RotateRight')

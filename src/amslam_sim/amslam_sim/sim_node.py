@@ -20,7 +20,7 @@ from sensor_msgs.msg import CameraInfo, Image
 
 from amslam_common.conversions import ImageFormatError, mask_from_msg, to_image_msg
 from amslam_common.params import declare_parameters, param
-from amslam_common.qos import LATCHED_QOS, STEP_QOS
+from amslam_common.qos import LATCHED_QOS, STEP_LATCHED_QOS, STEP_QOS
 from amslam_common.services import service_handler, topic_handler
 from amslam_common.spin import spin_node
 from amslam_msgs.msg import AgentState, ExplorationCommand, InstanceTable, Subgoal, Task
@@ -115,7 +115,8 @@ class SimNode(Node):
         self.pub_image = self.create_publisher(Image, '/camera/image_raw', STEP_QOS)
         self.pub_info = self.create_publisher(CameraInfo, '/camera/camera_info', LATCHED_QOS)
         self.pub_odom = self.create_publisher(Odometry, '/odom', STEP_QOS)
-        self.pub_state = self.create_publisher(AgentState, '/amslam/agent_state', STEP_QOS)
+        self.pub_state = self.create_publisher(AgentState, '/amslam/agent_state',
+                                               STEP_LATCHED_QOS)
         self.pub_task = self.create_publisher(Task, '/amslam/task', LATCHED_QOS)
         if self.publish_gt:
             self.pub_depth = self.create_publisher(Image, '/sim/gt/depth', STEP_QOS)

@@ -36,14 +36,17 @@ def _topic_type(node: Any, topic: str, timeout_s: float) -> str | None:
     return lookup()
 
 
-def _qos_for(node: Any, topic: str) -> Any:
-    """Match the publishers: transient local / reliable only when every publisher offers it."""
+def _qos_for(node: Any, topic: str, latest_only: bool = False) -> Any:
+    """Match the publishers: transient local / reliable only when every publisher offers it.
+    ``latest_only`` (echo --once): of a transient-local history keep only the newest message."""
     from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 
     infos = node.get_publishers_info_by_topic(topic)
     qos = QoSProfile(depth=10)
     if infos and all(i.qos_profile.durability == DurabilityPolicy.TRANSIENT_LOCAL for i in infos):
         qos.durability = DurabilityPolicy.TRANSIENT_LOCAL
+        if latest_only:
+            qos.depth = 1
     if infos and any(i.qos_profile.reliability == ReliabilityPolicy.BEST_EFFORT for i in infos):
         qos.reliability = ReliabilityPolicy.BEST_EFFORT
     return qos
@@ -64,7 +67,8 @@ def echo(topic: str, once: bool, field: str | None, no_arr: bool, truncate: int,
             print(f'The message type {type_name} is invalid: {error}', file=sys.stderr)
             return 1
         received: list[Any] = []
-        node.create_subscription(msg_type, topic, received.append, _qos_for(node, topic))
+        node.create_subscription(msg_type, topic, received.append,
+                                 _qos_for(node, topic, latest_only=once))
         limit = None if truncate < 0 else truncate
         while rclpy.ok(context=node.context):
             rclpy.spin_once(node, timeout_sec=0.1)
