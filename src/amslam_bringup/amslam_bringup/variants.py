@@ -38,8 +38,9 @@ class Variant:
 
 
 # Oracle perception reads the simulator's ground-truth depth and instance ids.
-_ORACLE_PERCEPTION: dict[str, dict[str, Any]] = {'mapping_node': {'local_predictor': 'oracle', 'detector': 'oracle'},
-                      'sim_node': {'publish_ground_truth': True}}
+_ORACLE_PERCEPTION: dict[str, dict[str, Any]] = {
+    'mapping_node': {'local_predictor': 'oracle', 'detector': 'oracle'},
+    'sim_node': {'publish_ground_truth': True}}
 _ORACLE_EXPLORE_PARTS = {
     'perception': 'oracle (ground-truth depth and instance ids)',
     'exploration': 'random (paper appendix, Ablation I)',
@@ -97,7 +98,12 @@ VARIANTS: dict[str, Variant] = {v.name: v for v in (
                     execution={'use_parser_alternatives': False}),
 )}
 DEFAULT_VARIANT = 'oracle-random-explore'
-SUBGOAL_SOURCES = ('oracle', 'parser')
+SUBGOAL_SOURCES = ('oracle', 'parser', 'task')
+SUBGOAL_PARTS = {
+    'oracle': 'oracle (ground-truth subgoals and targets)',
+    'parser': 'parser (learned subgoal and target object parsers)',
+    'task': 'task (learned task reader: the whole task at once, over the parsers)',
+}
 
 
 def variant(name: str, subgoals: str = 'oracle', seed: int = 0) -> Variant:
@@ -105,13 +111,13 @@ def variant(name: str, subgoals: str = 'oracle', seed: int = 0) -> Variant:
     if name not in VARIANTS:
         raise ValueError(f"unknown variant '{name}' (known: {', '.join(VARIANTS)})")
     if subgoals not in SUBGOAL_SOURCES:
-        raise ValueError(f"unknown subgoal source '{subgoals}' (known: oracle, parser)")
+        raise ValueError(f"unknown subgoal source '{subgoals}' "
+                         f"(known: {', '.join(SUBGOAL_SOURCES)})")
     base = VARIANTS[name]
     overrides = _merge(base.overrides, {
         'execution_node': {'subgoal_source': subgoals, 'seed': seed},
         'exploration_node': {'seed': seed},
     })
     parts = dict(base.parts)
-    parts['subgoals'] = ('oracle (ground-truth subgoals and targets)' if subgoals == 'oracle'
-                         else 'parser (learned subgoal and target object parsers)')
+    parts['subgoals'] = SUBGOAL_PARTS[subgoals]
     return Variant(base.name, base.purpose, overrides, parts)
