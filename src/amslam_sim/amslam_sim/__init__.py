@@ -21,5 +21,6 @@ Subpackages, bottom up; a module imports only from its own layer and the ones be
 - ``alfred``: the ALFRED replica: ALFRED's data, fitted floor plans, tasks, replay, convert.
 - ``session``: one benchmark episode at a time, as sim_node serves it (free of ROS).
 - ``sim_node``: the ROS node. ``tools``: command-line entry points (``python -m
-  amslam_sim.tools.sim_speed``, ``.expert``, ``.export_dataset``).
+  amslam_sim.tools.sim_speed``, ``.expert``, ``.export_dataset``, ``.colour_baseline``,
+  ``.appearance_grid``, ``.perception_dataset``).
 """
