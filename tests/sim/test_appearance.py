@@ -89,6 +89,14 @@ def test_two_instances_of_one_type_can_differ(object_type: str, least: int) -> N
     assert differing >= least
 
 
+def test_slices_look_like_the_whole() -> None:
+    look = Appearance('slices')
+    whole = look.material(SceneObject('Apple|1|2|3', 'Apple', shape=[]))
+    piece = look.material(SceneObject('Apple|1|2|3|AppleSliced_2', 'AppleSliced', shape=[]))
+    other = look.material(SceneObject('Apple|4|5|6', 'Apple', shape=[]))
+    assert piece is whole and other is not whole
+
+
 def test_lighting_and_walls_vary_per_episode() -> None:
     looks = [Appearance.for_episode('alfred_train', k, 0, f'alfred/FloorPlan{k}')
              for k in range(8)]

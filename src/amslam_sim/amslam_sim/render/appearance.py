@@ -126,6 +126,12 @@ def _surface(fam: mat.Family, main: np.ndarray, pattern: str,
                    np.clip(main * (1.0 + 0.3 * contrast), 0.0, 1.0))
 
 
+def material_key(object_id: str, object_type: str) -> str:
+    """The objectId whose material an object takes: its own, or for a slice the whole's."""
+    whole, _, piece = object_id.rpartition('|')
+    return whole if whole and piece.startswith(f'{object_type}_') else object_id
+
+
 class Appearance:
     """The varied look of one episode: materials drawn per instance, one light per scene."""
 
@@ -150,10 +156,12 @@ class Appearance:
         return self._palettes[fam.name]
 
     def material(self, obj: SceneObject) -> Material:
-        """The instance's material (drawn once per objectId, then kept)."""
-        if obj.object_id not in self._materials:
-            self._materials[obj.object_id] = self._draw(obj.object_id, obj.object_type)
-        return self._materials[obj.object_id]
+        """The instance's material (drawn once per objectId, then kept); the pieces of a sliced
+        object (objectId ``<whole>|<PieceType>_<k>``) look like the whole."""
+        key = material_key(obj.object_id, obj.object_type)
+        if key not in self._materials:
+            self._materials[key] = self._draw(key, obj.object_type)
+        return self._materials[key]
 
     def _draw(self, object_id: str, object_type: str) -> Material:
         fam = mat.family_of(object_type)
