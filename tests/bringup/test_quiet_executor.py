@@ -1,6 +1,7 @@
-"""QuietMultiThreadedExecutor: a service callback that waits for a subscription still gets its
-messages (the pattern of the exploration, planner and execution nodes), and every callback is
-handed to the thread pool once (rclpy's executor hands a queued one out again and again)."""
+"""The node executors: a service callback that waits for a subscription still gets its messages
+(the pattern of the exploration, planner and execution nodes); QuietMultiThreadedExecutor hands
+every callback to the thread pool once (rclpy's executor hands a queued one out again and
+again); LeanExecutor runs timers, clients, guard conditions and tasks in its own thread."""
 
 from __future__ import annotations
 
@@ -11,9 +12,19 @@ from std_msgs.msg import Int32
 from std_srvs.srv import Trigger
 
 from amslam_common.executors import QuietMultiThreadedExecutor
+from amslam_common.lean_executor import LeanExecutor
 
 
 def test_a_waiting_service_gets_its_messages_and_each_callback_is_submitted_once() -> None:
+    _waiting_service(lambda ctx: QuietMultiThreadedExecutor(num_threads=2, context=ctx),
+                     count_submits=True)
+
+
+def test_the_lean_executor_runs_a_blocking_service_beside_its_subscriptions() -> None:
+    _waiting_service(lambda ctx: LeanExecutor(num_threads=2, context=ctx), count_submits=False)
+
+
+def _waiting_service(make_executor, count_submits: bool) -> None:  # type: ignore[no-untyped-def]
     import rclpy
     from rclpy.callback_groups import MutuallyExclusiveCallbackGroup
     from rclpy.context import Context
@@ -42,15 +53,16 @@ def test_a_waiting_service_gets_its_messages_and_each_callback_is_submitted_once
                                  callback_group=MutuallyExclusiveCallbackGroup())
         node.create_service(Trigger, '/quiet/wait', on_call,
                             callback_group=MutuallyExclusiveCallbackGroup())
-        executor = QuietMultiThreadedExecutor(num_threads=2, context=server_ctx)
+        executor = make_executor(server_ctx)
         submitted: list[object] = []
-        original = executor._executor.submit
+        if count_submits:
+            original = executor._executor.submit
 
-        def counting_submit(fn, *args):  # type: ignore[no-untyped-def]
-            submitted.append(args[0] if args else fn)
-            return original(fn, *args)
+            def counting_submit(fn, *args):  # type: ignore[no-untyped-def]
+                submitted.append(args[0] if args else fn)
+                return original(fn, *args)
 
-        executor._executor.submit = counting_submit  # type: ignore[method-assign]
+            executor._executor.submit = counting_submit
         executor.add_node(node)
         spinner = threading.Thread(target=executor.spin, daemon=True)
         spinner.start()
@@ -77,3 +89,39 @@ def test_a_waiting_service_gets_its_messages_and_each_callback_is_submitted_once
     finally:
         rclpy.try_shutdown(context=client_ctx)
         rclpy.try_shutdown(context=server_ctx)
+
+
+def test_the_lean_executor_runs_timers_guards_clients_and_tasks() -> None:
+    import rclpy
+    from rclpy.context import Context
+
+    ctx = Context()
+    rclpy.init(context=ctx)
+    try:
+        node = rclpy.create_node('lean_all', context=ctx)
+        executor = LeanExecutor(context=ctx)
+        executor.add_node(node)
+        fired: list[str] = []
+        timer = node.create_timer(0.01, lambda: fired.append('timer'))
+        guard = node.create_guard_condition(lambda: fired.append('guard'))
+        node.create_service(Trigger, '/lean/ping',
+                            lambda _q, res: setattr(res, 'success', True) or res)
+        client = node.create_client(Trigger, '/lean/ping')
+        guard.trigger()
+
+        async def coroutine() -> str:
+            reply = await client.call_async(Trigger.Request())
+            return 'answered' if reply.success else 'refused'
+
+        assert client.wait_for_service(timeout_sec=30.0)
+        task = executor.create_task(coroutine)
+        executor.spin_until_future_complete(task, timeout_sec=30.0)
+        assert task.result() == 'answered'
+        deadline = time.monotonic() + 30.0
+        while not {'timer', 'guard'} <= set(fired) and time.monotonic() < deadline:
+            executor.spin_once(timeout_sec=0.1)
+        assert {'timer', 'guard'} <= set(fired)
+        timer.cancel()
+        executor.shutdown()
+    finally:
+        rclpy.try_shutdown(context=ctx)

@@ -6,7 +6,8 @@ from __future__ import annotations
 import argparse
 import json
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
+from contextlib import contextmanager
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -33,8 +34,9 @@ def episode_args(parser: argparse.ArgumentParser) -> None:
                         help='benchmark split, for example train, valid_unseen, alfred_valid_seen')
     parser.add_argument('--variant', default=DEFAULT_VARIANT, choices=sorted(VARIANTS),
                         help=f'agent variant (default {DEFAULT_VARIANT})')
-    parser.add_argument('--subgoals', default='oracle', choices=('oracle', 'parser'),
-                        help='subgoal source: ground truth, or the learned parsers')
+    parser.add_argument('--subgoals', default='oracle', choices=('oracle', 'parser', 'task'),
+                        help='subgoal source: ground truth, the learned parsers, or the task '
+                             'reader (the whole task at once)')
     parser.add_argument('--seed', type=int, default=0, help='seed of the task and the agent')
 
 
@@ -123,32 +125,40 @@ class GraphClient:
 
     def run(self, request: EpisodeRequest, chosen: Variant,
             deadline: Deadline | None = None) -> dict[str, Any]:
-        """One episode: reset the map and the simulator, explore, execute, evaluate."""
+        """One episode: reset the map and the simulator, explore, execute, evaluate. The row's
+        ``phase_s`` has the wall time of each phase."""
         start = time.monotonic()
         self.deadline = deadline
         self.known = _known(request, chosen)
+        phases = PhaseClock()
         try:
-            reply = self._call(self.mapping_reset, self._types['Trigger'].Request(), 15.0,
-                               attempts=3, phase='reset')
-            if not reply.success:
-                raise GraphError(f'mapping reset failed: {reply.message}')
-            reset = self._call(self.reset, self._types['Reset'].Request(
-                split=request.split, index=request.index, seed=request.seed), 60.0, attempts=2,
-                phase='reset')
+            with phases('reset'):
+                reply = self._call(self.mapping_reset, self._types['Trigger'].Request(), 15.0,
+                                   attempts=3, phase='reset')
+                if not reply.success:
+                    raise GraphError(f'mapping reset failed: {reply.message}')
+                reset = self._call(self.reset, self._types['Reset'].Request(
+                    split=request.split, index=request.index, seed=request.seed), 60.0,
+                    attempts=2, phase='reset')
             if not reset.success:
                 raise EpisodeInputError(reset.message)
             task = reset.task
             self.known.update(_task_fields(task))
-            explored = self._call(self.explore, self._types['Explore'].Request(task=task),
-                                  PHASE_TIMEOUT_S, phase='exploration')
-            executed = self._call(self.execute, self._types['Execute'].Request(task=task),
-                                  PHASE_TIMEOUT_S, phase='execution')
-            judged = self._call(self.evaluate, self._types['Evaluate'].Request(), 30.0,
-                                attempts=2, phase='evaluation')
+            with phases('exploration'):
+                explored = self._call(self.explore, self._types['Explore'].Request(task=task),
+                                      PHASE_TIMEOUT_S, phase='exploration')
+            with phases('execution'):
+                executed = self._call(self.execute, self._types['Execute'].Request(task=task),
+                                      PHASE_TIMEOUT_S, phase='execution')
+            with phases('evaluation'):
+                judged = self._call(self.evaluate, self._types['Evaluate'].Request(), 30.0,
+                                    attempts=2, phase='evaluation')
         finally:
             self.deadline = None
-        return _result(request, chosen, task, explored, executed, judged,
-                       time.monotonic() - start)
+        row = _result(request, chosen, task, explored, executed, judged,
+                      time.monotonic() - start)
+        row['phase_s'] = phases.rounded()
+        return row
 
     def judge(self, timeout_s: float = 5.0) -> dict[str, int] | None:
         """The simulator's verdict on the episode as it stands (None if it cannot say)."""
@@ -163,6 +173,24 @@ class GraphClient:
                 'goal_conditions_total': judged.goal_conditions_total,
                 'steps': judged.steps, 'failures': judged.failures,
                 'expert_steps': judged.expert_steps}
+
+
+class PhaseClock:
+    """Wall time of each named phase of an episode."""
+
+    def __init__(self) -> None:
+        self.seconds: dict[str, float] = {}
+
+    @contextmanager
+    def __call__(self, phase: str) -> Iterator[None]:
+        start = time.monotonic()
+        try:
+            yield
+        finally:
+            self.seconds[phase] = self.seconds.get(phase, 0.0) + time.monotonic() - start
+
+    def rounded(self) -> dict[str, float]:
+        return {phase: round(s, 3) for phase, s in self.seconds.items()}
 
 
 class EpisodeInputError(ValueError):
@@ -235,5 +263,5 @@ def run_episode_command(args: argparse.Namespace) -> int:
             args.json.write_text(json.dumps(result, indent=2) + '\n')
         return 0
 
-    specs = amslam_graph(chosen.overrides, with_parser=args.subgoals == 'parser')
+    specs = amslam_graph(chosen.overrides, with_parser=args.subgoals != 'oracle')
     return run_graph(args, specs, body)

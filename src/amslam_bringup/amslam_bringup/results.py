@@ -19,7 +19,7 @@ RESULTS = 'results.jsonl'
 BROKEN = 'results.broken.jsonl'
 KEY_FIELDS = ('split', 'index', 'seed')
 # What differs between two runs of the same episode without the episode being different.
-VOLATILE_FIELDS = ('wall_time_s', 'worker', 'finished_at')
+VOLATILE_FIELDS = ('wall_time_s', 'worker', 'phase_s')
 
 Key = tuple[str, int, int]
 

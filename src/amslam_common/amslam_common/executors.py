@@ -1,4 +1,5 @@
-"""A multi-threaded rclpy executor that does not spin while a callback waits for a worker thread.
+"""Less executor work per message: a multi-threaded executor that does not spin while a callback
+waits for a worker thread, and nodes without the default QoS event handlers.
 
 rclpy's :class:`~rclpy.executors.MultiThreadedExecutor` (Jazzy, rclpy 7.1) hands each ready
 callback to a thread pool as a task and keeps the task in its list until it is done. Until a
@@ -12,6 +13,13 @@ docs/evaluation.md has the profile).
 :class:`QuietMultiThreadedExecutor` submits each task once and, when the loop yields a task that
 is submitted but not yet started, waits until a worker starts it instead of going round. A task
 that has started and is suspended (a coroutine awaiting a future) is handed out again as before.
+
+:func:`drop_default_event_handlers`: rclpy gives every publisher and subscription handlers for
+the "incompatible QoS" and "incompatible type" events (two waitables each: sim_node has 20), and
+every executor wake-up adds each to a new wait set and asks it whether it is ready, in Python.
+They only log a warning when a peer's QoS or type cannot match, which in this graph (one QoS
+table, amslam_common.qos, and one message package) does not happen; ``ros2 topic info -v``
+shows both ends' QoS when one wants to check.
 """
 
 from __future__ import annotations
@@ -66,3 +74,24 @@ class QuietMultiThreadedExecutor(MultiThreadedExecutor):
             if future.done():
                 self._futures.remove(future)
                 future.result()  # raise any exceptions
+
+
+def drop_default_event_handlers(node: Any) -> int:
+    """Take the QoS event handlers rclpy made by default out of ``node``'s waitables (before
+    it is spun); returns how many. Handlers a node created itself with callbacks stay."""
+    from rclpy.event_handler import EventHandler
+
+    dropped = 0
+    for entity in [*node.publishers, *node.subscriptions]:
+        for handler in getattr(entity, 'event_handlers', []):
+            if isinstance(handler, EventHandler) and _is_default(handler) \
+                    and handler in node.waitables:
+                node.remove_waitable(handler)
+                dropped += 1
+    return dropped
+
+
+def _is_default(handler: Any) -> bool:
+    """Whether the handler's callback is one of rclpy's default loggers
+    (``_default_incompatible_qos_callback``, ``_default_incompatible_type_callback``)."""
+    return '_default_' in getattr(getattr(handler, 'callback', None), '__qualname__', '')

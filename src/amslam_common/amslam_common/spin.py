@@ -18,24 +18,23 @@ EXIT_BAD_PARAMETER = 2
 
 def spin_node(make_node: Callable[[], Any], args: list[str] | None = None,
               threads: int = 1) -> None:
-    """Run one node until interrupted. ``threads > 1`` uses a MultiThreadedExecutor (for nodes
-    whose service callbacks wait on their own subscriptions)."""
+    """Run one node until interrupted, in :func:`amslam_common.lean_executor.node_executor`
+    (``threads > 1``: services of the node's own callback groups run in a pool of that many
+    threads, for nodes whose service callbacks wait on their own subscriptions)."""
     use_loopback()
     import rclpy
-    from rclpy.executors import (
-        ExternalShutdownException,
-        SingleThreadedExecutor,
-    )
+    from rclpy.executors import ExternalShutdownException
+
+    from amslam_common.executors import drop_default_event_handlers
+    from amslam_common.lean_executor import node_executor
 
     rclpy.init(args=args)
-    from amslam_common.executors import QuietMultiThreadedExecutor
-
-    executor = QuietMultiThreadedExecutor(num_threads=threads) if threads > 1 \
-        else SingleThreadedExecutor()
+    executor = node_executor(threads)
     node = None
     failed: ParameterError | None = None
     try:
         node = make_node()
+        drop_default_event_handlers(node)
         executor.add_node(node)
         executor.spin()
     except ParameterError as error:

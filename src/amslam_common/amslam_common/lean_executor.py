@@ -1,0 +1,245 @@
+"""An rclpy executor that does less per message: callbacks run in the spinning thread, only the
+services of a node's own callback groups go to a thread pool.
+
+rclpy's executors (Jazzy, rclpy 7.1) wrap every callback in a Task whose end triggers a guard
+condition, so each message costs the executor two or three passes of its Python loop (gather
+the entities, build a wait set, wait, look up what is ready), and the multi-threaded one also
+hands every callback to a thread pool and back. In the lock-step graph, where each agent step
+sends about twenty messages, that loop was the largest single cost of an episode (about half
+of all CPU, docs/evaluation.md).
+
+:class:`LeanExecutor` waits once per pass and runs what is ready in the spinning thread, with
+the same callback-group rules (a group that is busy keeps its entities out of the wait set) and
+without waking itself for callbacks it ran itself. With ``num_threads > 0``, a service whose
+callback group is not the node's default group (a node made it to block: the exploration phase,
+the planner waiting for a map, the execution phase) runs in a pool of that many threads, and
+its end wakes the loop; subscriptions, clients, timers, guard conditions and the parameter
+services stay in the spinning thread, so a blocked service callback still gets the messages it
+waits for. Callbacks that run in the spinning thread must not block (in amslam they store a
+message and notify).
+
+Tasks (coroutines awaiting futures, ``create_task``) run in the spinning thread as rclpy's own
+executors run them. ``AMSLAM_EXECUTOR=rclpy`` makes :func:`node_executor` return rclpy's
+executors instead (to compare, or if a newer rclpy changes what this relies on).
+"""
+
+from __future__ import annotations
+
+import os
+from collections.abc import Callable
+from concurrent.futures import Future as PoolFuture
+from concurrent.futures import ThreadPoolExecutor
+from contextlib import ExitStack, suppress
+from typing import Any
+
+from rclpy.exceptions import InvalidHandle
+from rclpy.executors import Executor, ExternalShutdownException, TimeoutObject
+from rclpy.impl.implementation_singleton import rclpy_implementation as _rclpy
+from rclpy.service import Service
+from rclpy.task import Task
+from rclpy.utilities import timeout_sec_to_nsec
+from rclpy.waitable import NumberOfEntities
+
+EXECUTOR_ENV = 'AMSLAM_EXECUTOR'
+
+
+class _NoWake:
+    """The guard a handler run in the spinning thread triggers: nothing to wake."""
+
+    def trigger(self) -> None:
+        pass
+
+
+def _handler(executor: Executor, entity: Any, take: Callable[[Any], Any], guard: Any) -> Task:
+    """rclpy's callback task (Executor._make_handler) with the guard to trigger given."""
+    entity._executor_event = True
+
+    async def handler(entity: Any, gc: Any, is_shutdown: bool, work_tracker: Any) -> None:
+        if is_shutdown or not entity.callback_group.beginning_execution(entity):
+            entity._executor_event = False
+            gc.trigger()
+            return
+        with work_tracker:
+            call_coroutine = take(entity)
+            entity._executor_event = False
+            gc.trigger()
+            try:
+                if call_coroutine is not None:
+                    await call_coroutine()
+            finally:
+                entity.callback_group.ending_execution(entity)
+                with suppress(InvalidHandle):
+                    gc.trigger()
+
+    return Task(handler, (entity, guard, executor._is_shutdown, executor._work_tracker),
+                executor=executor)
+
+
+class LeanExecutor(Executor):
+    """One wait per pass, callbacks in the spinning thread, blocking services in a pool."""
+
+    def __init__(self, num_threads: int = 0, *, context: Any = None) -> None:
+        super().__init__(context=context)
+        self._pool = ThreadPoolExecutor(num_threads) if num_threads > 0 else None
+        self._pooled: list[PoolFuture[None]] = []
+        self._no_wake = _NoWake()
+
+    def shutdown(self, timeout_sec: float | None = None) -> bool:
+        done = super().shutdown(timeout_sec)
+        if self._pool is not None:
+            self._pool.shutdown(wait=False)
+        return done
+
+    def spin_once(self, timeout_sec: float | None = None) -> None:
+        self._spin_once_impl(timeout_sec)
+
+    def spin_once_until_future_complete(self, future: Any,
+                                        timeout_sec: float | TimeoutObject | None = None) -> None:
+        future.add_done_callback(lambda _: self.wake())
+        self._spin_once_impl(timeout_sec, future.done)
+
+    def _spin_once_impl(self, timeout_sec: float | TimeoutObject | None = None,
+                        wait_condition: Callable[[], bool] = lambda: False) -> None:
+        self._run_tasks()
+        if wait_condition() or self._is_shutdown:
+            return
+        if isinstance(timeout_sec, TimeoutObject):
+            timeout_sec = timeout_sec.timeout
+        for entity, node, take in self._wait(timeout_sec_to_nsec(timeout_sec)):
+            if not entity.callback_group.can_execute(entity):
+                continue
+            if self._pool is not None and isinstance(entity, Service) \
+                    and entity.callback_group is not node.default_callback_group:
+                self._pooled.append(self._pool.submit(_handler(self, entity, take, self._guard)))
+                continue
+            task = _handler(self, entity, take, self._no_wake)
+            task()
+            if not task.done():  # a coroutine waiting for a future: resumed by _run_tasks
+                with self._tasks_lock:
+                    self._tasks.append((task, entity, node))
+            elif task.exception() is not None:
+                raise task.exception()  # type: ignore[misc]
+        self._reap_pooled()
+
+    def _run_tasks(self) -> None:
+        """Run the tasks that wait to run or to resume (a task waiting for a future resumes
+        once per pass: the future's end wakes the wait)."""
+        with self._tasks_lock:
+            tasks = [t for t in self._tasks if not t[0].executing() and not t[0].done()]
+        for task, _, _ in tasks:
+            task()
+        with self._tasks_lock:
+            self._tasks = [t for t in self._tasks if not t[0].done()]
+        for task, _, _ in tasks:
+            if task.done() and task.exception() is not None:
+                raise task.exception()  # type: ignore[misc]
+
+    def _reap_pooled(self) -> None:
+        for future in [f for f in self._pooled if f.done()]:
+            self._pooled.remove(future)
+            future.result()
+
+    def _wait(self, timeout_nsec: int) -> list[tuple[Any, Any, Callable[[Any], Any]]]:
+        """Wait for work; what is ready, in rclpy's order (timers, subscriptions, guard
+        conditions, clients, services, waitables)."""
+        nodes = self.get_nodes()
+        subs: list[Any] = []
+        timers: list[Any] = []
+        clients: list[Any] = []
+        services: list[Any] = []
+        guards: list[Any] = []
+        waitables: list[Any] = []
+        for node in nodes:
+            subs += [e for e in node.subscriptions if self.can_execute(e)]
+            timers += [e for e in node.timers if self.can_execute(e)]
+            clients += [e for e in node.clients if self.can_execute(e)]
+            services += [e for e in node.services if self.can_execute(e)]
+            waitables += [e for e in node.waitables if self.can_execute(e)]
+            for gc in node.guards:
+                if self.can_execute(gc):
+                    if gc._executor_triggered:
+                        gc.trigger()
+                    guards.append(gc)
+        own_guards = [g for g in (self._guard, self._sigint_gc) if g is not None]
+        ready: list[tuple[Any, Any, Callable[[Any], Any]]] = []
+        with ExitStack() as stack:
+            entered = {}
+            for kind, entities in (('sub', subs), ('timer', timers), ('client', clients),
+                                   ('service', services), ('guard', guards + own_guards)):
+                entered[kind] = []
+                for entity in entities:
+                    try:
+                        stack.enter_context(entity.handle)
+                    except InvalidHandle:
+                        continue
+                    entered[kind].append(entity)
+            count = NumberOfEntities(len(entered['sub']), len(entered['guard']),
+                                     len(entered['timer']), len(entered['client']),
+                                     len(entered['service']))
+            live_waitables = []
+            for waitable in waitables:
+                try:
+                    stack.enter_context(waitable)
+                except InvalidHandle:
+                    continue
+                count += waitable.get_num_entities()
+                live_waitables.append(waitable)
+            stack.enter_context(self._context.handle)
+            wait_set = _rclpy.WaitSet(count.num_subscriptions, count.num_guard_conditions,
+                                      count.num_timers, count.num_clients, count.num_services,
+                                      count.num_events, self._context.handle)
+            wait_set.clear_entities()
+            for entity in entered['sub']:
+                wait_set.add_subscription(entity.handle)
+            for entity in entered['client']:
+                wait_set.add_client(entity.handle)
+            for entity in entered['service']:
+                wait_set.add_service(entity.handle)
+            for entity in entered['timer']:
+                wait_set.add_timer(entity.handle)
+            for entity in entered['guard']:
+                wait_set.add_guard_condition(entity.handle)
+            for waitable in live_waitables:
+                waitable.add_to_wait_set(wait_set)
+            wait_set.wait(timeout_nsec)
+            if self._is_shutdown:
+                return []
+            if not self._context.ok():
+                raise ExternalShutdownException()
+            ready_subs = set(wait_set.get_ready_entities('subscription'))
+            ready_guards = set(wait_set.get_ready_entities('guard_condition'))
+            ready_timers = set(wait_set.get_ready_entities('timer'))
+            ready_clients = set(wait_set.get_ready_entities('client'))
+            ready_services = set(wait_set.get_ready_entities('service'))
+            for gc in guards:
+                if gc.handle.pointer in ready_guards:
+                    gc._executor_triggered = True
+            ready_waitables = [w for w in live_waitables if w.is_ready(wait_set)]
+        owner = {id(e): node for node in nodes
+                 for e in (*node.timers, *node.subscriptions, *node.guards, *node.clients,
+                           *node.services, *node.waitables)}
+        for tmr in entered['timer']:
+            if tmr.handle.pointer in ready_timers and tmr.handle.is_timer_ready():
+                ready.append((tmr, owner[id(tmr)], self._take_timer))
+        ready += [(s, owner[id(s)], self._take_subscription) for s in entered['sub']
+                  if s.handle.pointer in ready_subs]
+        ready += [(g, owner[id(g)], self._take_guard_condition) for g in guards
+                  if g._executor_triggered]
+        ready += [(c, owner[id(c)], self._take_client) for c in entered['client']
+                  if c.handle.pointer in ready_clients]
+        ready += [(s, owner[id(s)], self._take_service) for s in entered['service']
+                  if s.handle.pointer in ready_services]
+        ready += [(w, owner[id(w)], self._take_waitable) for w in ready_waitables]
+        return ready
+
+
+def node_executor(threads: int = 1, context: Any = None) -> Executor:
+    """The executor a node spins in: :class:`LeanExecutor` (``threads > 1``: its blocking
+    services in a pool of that many threads), or rclpy's own with ``AMSLAM_EXECUTOR=rclpy``."""
+    if os.environ.get(EXECUTOR_ENV, '').strip() == 'rclpy':
+        from rclpy.executors import MultiThreadedExecutor, SingleThreadedExecutor
+
+        if threads > 1:
+            return MultiThreadedExecutor(num_threads=threads, context=context)
+        return SingleThreadedExecutor(context=context)
+    return LeanExecutor(num_threads=threads if threads > 1 else 0, context=context)
