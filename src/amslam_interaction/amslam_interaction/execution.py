@@ -26,6 +26,17 @@ For every subgoal in order:
   mask is to be had), the agent backtracks to the next horizon of h*, h*+15, h*-15 (clipped)
   and goes on from the failed action (3 tries in all; the current horizon first when it is one
   of them).
+- **Revisiting the reading** (``revisit_readings``): when an interaction fails at its first
+  action on every horizon (nothing in the world changed) and the navigation before it carries
+  other (target, container) readings, the phase chooses the first of them that the agent's
+  observations show: its first action's mask is to be had at one of the horizons tried (a
+  Knife was read, a ButterKnife lies there); with ``navigation='planner'``, a reading not in
+  view is navigated to when the map has a sign of it. The interaction then runs on that reading
+  (at most ``max_reading_revisits`` readings per subgoal).
+- **One name for one object**: when the phase takes another reading of a navigation's target
+  (by the map, or by a revisit), the later subgoals that named the first reading's type name
+  the chosen one instead (their targets, receptacles and readings): the same object is carried
+  through the task.
 
 A subgoal that fails is logged and the phase goes on with the next one. The phase stops when the
 subgoals are done, or before a step once the episode has ``max_failures`` failures or
@@ -178,6 +189,8 @@ class ExecutionConfig:
     max_failures: int = 10
     max_replans: int = 3
     use_parser_alternatives: bool = True
+    revisit_readings: bool = True
+    max_reading_revisits: int = 2
 
     def __post_init__(self) -> None:
         if self.navigation not in NAVIGATIONS:
@@ -190,6 +203,8 @@ class ExecutionConfig:
             raise ValueError('expert_displacement_cells must be >= 0')
         if self.max_steps < 1 or self.max_failures < 1 or self.max_replans < 0:
             raise ValueError('max_steps and max_failures must be >= 1, max_replans >= 0')
+        if self.max_reading_revisits < 0:
+            raise ValueError('max_reading_revisits must be >= 0')
 
 
 @dataclass
@@ -224,6 +239,8 @@ class _NavigationContext:
     object_ids: tuple[str, ...] = ()
     index: int = -1
     interactions: int = 0
+    alternatives: tuple[tuple[str, str], ...] = ()
+    tried: list[tuple[str, str]] = field(default_factory=list)
 
 
 class ExecutionPhase:
@@ -243,6 +260,7 @@ class ExecutionPhase:
         self._waypoints: list[WaypointInfo] = []
         self._blocked: list[tuple[int, int, int]] = []
         self._last_action = ''
+        self._renamed: dict[str, str] = {}
 
     # -- the phase ------------------------------------------------------------------------------
     def run(self, subgoals: Sequence[Subgoal], episode_key: Sequence[int] = ()) -> ExecutionResult:
@@ -257,9 +275,11 @@ class ExecutionPhase:
         self._nav = _NavigationContext()
         self._waypoints = []
         self._blocked = []
+        self._renamed = {}
         result = ExecutionResult(DONE, len(subgoals), 0)
         for sg in subgoals:
             self._notes = []
+            sg = self._with_names(sg)
             start_steps = self.robot.state().step_count
             try:
                 ok = self._navigate(sg) if sg.is_navigation else self._interact(sg)
@@ -336,7 +356,8 @@ class ExecutionPhase:
         if self.config.navigation == 'planner':
             sg, first_plan = self._observed_reading(sg)
         self._nav = _NavigationContext(sg.target, sg.container, object_ids=sg.object_ids,
-                                       index=sg.index)
+                                       index=sg.index, alternatives=sg.alternatives,
+                                       tried=[(sg.target, sg.container)])
         if self.config.navigation == 'expert':
             arrived = self._navigate_expert(sg)
         else:
@@ -362,10 +383,12 @@ class ExecutionPhase:
             plan = self.robot.plan(target, container, self.robot.map_pose(), tuple(self._blocked))
             if plan.success or plan.error_code != NOT_OBSERVED:
                 self._note(f'no sign of {sg.target} (in {sg.container or "nothing"}) on the map; '
-                           f"the parser's reading {target} (in {container or 'nothing'}) instead")
+                           f"the {sg.source}'s reading {target} (in {container or 'nothing'}) "
+                           'instead')
+                self._rename(sg.target, target)
                 return replace(sg, target=target, container=container), plan
-        self._note(f"no sign of {sg.target} nor of the parser's {len(sg.alternatives)} other "
-                   'readings on the map')
+        self._note(f"no sign of {sg.target} nor of the {sg.source}'s {len(sg.alternatives)} "
+                   'other readings on the map')
         return sg, first
 
     def _navigate_expert(self, sg: Subgoal) -> bool:
@@ -470,6 +493,21 @@ class ExecutionPhase:
         return tries
 
     def _interact(self, sg: Subgoal) -> bool:
+        ok, done = self._interact_once(sg)
+        revisits = 0
+        while (not ok and done == 0 and self.config.revisit_readings
+               and revisits < self.config.max_reading_revisits):
+            reading = self._revisit(sg)
+            if reading is None:
+                break
+            revisits += 1
+            sg = self._reread(self._with_names(sg), *reading)
+            ok, done = self._interact_once(sg)
+        return ok
+
+    def _interact_once(self, sg: Subgoal) -> tuple[bool, int]:
+        """Run one interaction subgoal on the current reading: (succeeded, how many of its
+        actions succeeded)."""
         s = self.robot.state()
         # the instance the navigation went for is the first interaction's (the expert's first
         # action after it); a later subgoal without a navigation of its own does not inherit it
@@ -481,7 +519,7 @@ class ExecutionPhase:
             steps = self.policy.plan(sg, ctx)
         except InteractionPlanError as err:
             self._note(f'{self.policy.name} interaction policy: {err}')
-            return False
+            return False, 0
         self._note(f'{self.policy.name} policy: ' + ', '.join(str(st) for st in steps))
         done = 0
         for h in self._try_order():
@@ -490,9 +528,101 @@ class ExecutionPhase:
             done = self._run_steps(steps, done, ctx, h)
             if done == len(steps):
                 self._note(f'all {len(steps)} actions succeeded at horizon {h}')
-                return True
+                return True, done
         self._note(f'failed at {steps[done]} after trying horizons {self._try_order()}')
-        return False
+        return False, done
+
+    # -- revisiting the reading -----------------------------------------------------------------
+    def _rename(self, old: str, new: str) -> None:
+        """Later subgoals name ``new`` where they named ``old``."""
+        if not old or not new or old == new:
+            return
+        for key, value in list(self._renamed.items()):
+            if value == old:
+                self._renamed[key] = new
+        self._renamed[old] = new
+        self._renamed.pop(new, None)
+
+    def _with_names(self, sg: Subgoal) -> Subgoal:
+        """``sg`` with the renames chosen so far applied (its readings too)."""
+        if not self._renamed:
+            return sg
+        name = self._renamed.get
+        first = (name(sg.target, sg.target), sg.container)
+        alternatives = []
+        for target, container in sg.alternatives:
+            pair = (name(target, target), container)
+            if pair != first and pair not in alternatives:
+                alternatives.append(pair)
+        return replace(sg, target=first[0], receptacle=name(sg.receptacle, sg.receptacle),
+                       alternatives=tuple(alternatives))
+
+    def _untried(self) -> list[tuple[str, str]]:
+        name = self._renamed.get
+        out = []
+        for target, container in self._nav.alternatives:
+            pair = (name(target, target), container)
+            if pair not in self._nav.tried and pair not in out:
+                out.append(pair)
+        return out
+
+    def _revisit(self, sg: Subgoal) -> tuple[str, str] | None:
+        """Choose another reading of the last navigation's target by what the agent sees (or,
+        with the planner, by what its map shows, going there); None when there is none."""
+        candidates = self._untried()
+        if not candidates or self._nav.index < 0:
+            return None
+        s = self.robot.state()
+        for h in self._try_order():
+            if self.robot.state().horizon != h and not self._look_to(h):
+                continue
+            for target, container in candidates:
+                ctx = InteractionContext(s.held_type, s.held_id, target, container)
+                try:
+                    first = self.policy.plan(self._reread(sg, target, container), ctx)[0]
+                except (InteractionPlanError, IndexError):
+                    continue
+                if self.masks.mask(first.object_type) is not None:
+                    self._note(f'revisited the reading: {first.object_type} in view at h {h}, '
+                               f'{target} (in {container or "nothing"}) instead of '
+                               f'{self._nav.target}')
+                    return self._take(target, container)
+        if self.config.navigation == 'planner':
+            return self._renavigate_reading(candidates)
+        self._note(f'none of the {len(candidates)} other readings in view')
+        return None
+
+    @staticmethod
+    def _reread(sg: Subgoal, target: str, container: str) -> Subgoal:
+        """``sg`` on the reading (target, container) of the navigation before it, where it named
+        the first reading's objects itself (a task reading names them; a parser's does not)."""
+        if sg.type in ('PickupObject', 'SliceObject', 'ToggleObject') and sg.target:
+            return replace(sg, target=target,
+                           container=container if sg.container else sg.container)
+        if sg.type == 'PutObject' and sg.receptacle:
+            return replace(sg, receptacle=target)
+        return sg
+
+    def _take(self, target: str, container: str) -> tuple[str, str]:
+        self._nav.tried.append((target, container))
+        self._rename(self._nav.target, target)
+        self._nav.target, self._nav.container = target, container
+        return target, container
+
+    def _renavigate_reading(self, candidates: Sequence[tuple[str, str]]
+                            ) -> tuple[str, str] | None:
+        for target, container in candidates:
+            plan = self.robot.plan(target, container, self.robot.map_pose(), tuple(self._blocked))
+            if not plan.success:
+                self._nav.tried.append((target, container))
+                continue
+            self._note(f'revisited the reading: to {target} (in {container or "nothing"}) on the '
+                       'map')
+            goal = Subgoal(self._nav.index, 'GotoLocation', target, container, source='revisit')
+            arrived = self._navigate_planner(goal, plan)
+            reading = self._take(target, container)
+            return reading if arrived else None
+        return None
 
     def _run_steps(self, steps: Sequence[InteractionStep], start: int, ctx: InteractionContext,
                    horizon: int) -> int:

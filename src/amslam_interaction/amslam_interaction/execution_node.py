@@ -66,6 +66,7 @@ from amslam_interaction.parts import (
     INTERACTION_POLICIES,
     MASK_SOURCES,
     PARSE_INSTRUCTION,
+    PARSE_TASK,
     SUBGOAL_SOURCES,
     services_of,
 )
@@ -78,6 +79,7 @@ from amslam_msgs.srv import (
     GetObjectMask,
     GetSubgoals,
     ParseInstruction,
+    ParseTask,
     PlanToObject,
     Step,
 )
@@ -89,7 +91,7 @@ PLAN_TO_OBJECT = '/amslam/plan_to_object'
 SERVICE_TYPES: dict[str, Any] = {
     SIM_STEP: Step, GT_SUBGOALS: GetSubgoals, GT_OBJECT_MASK: GetObjectMask,
     GT_EXPERT_NAVIGATION: ExpertNavigation, PLAN_TO_OBJECT: PlanToObject,
-    PARSE_INSTRUCTION: ParseInstruction,
+    PARSE_INSTRUCTION: ParseInstruction, PARSE_TASK: ParseTask,
 }
 
 
@@ -120,6 +122,9 @@ class ExecutionParameters:
     use_parser_alternatives: bool = param(
         True, "with the parser as subgoal source: fall back on the target parser's next "
         'readings when the map has no sign of its first')
+    revisit_readings: bool = param(
+        True, 'when an interaction fails at its first action, take the next reading of the '
+        'navigation target that the observations (or, with the planner, the map) show')
     service_timeout_s: float = param(10.0, 'seconds each service call may take', low=0.1)
     state_wait_s: float = param(5.0, 'seconds a run waits for the first agent state', low=0.0)
 
@@ -247,7 +252,8 @@ class ExecutionNode(Node):
             navigation=p.navigation, expert_displacement_cells=p.expert_displacement_cells,
             expert_random_horizon=p.expert_random_horizon, horizon_strategy=p.horizon_strategy,
             seed=p.seed, max_steps=p.max_steps, max_failures=p.max_failures,
-            use_parser_alternatives=p.use_parser_alternatives)
+            use_parser_alternatives=p.use_parser_alternatives,
+            revisit_readings=p.revisit_readings)
         self.state_wait_s = p.state_wait_s
         self._cv = threading.Condition()
         self._episode = EpisodeStart()
@@ -301,6 +307,10 @@ class ExecutionNode(Node):
         return self.calls(ParseInstruction, PARSE_INSTRUCTION,
                           ParseInstruction.Request(instruction=text, next_instruction=following))
 
+    def parse_task(self, goal_text: str, instructions: list[str]) -> Any:
+        return self.calls(ParseTask, PARSE_TASK,
+                          ParseTask.Request(goal_text=goal_text, instructions=instructions))
+
     def fetch_oracle_mask(self, object_type: str, prefer_object_id: str) -> MaskReply:
         reply = self.calls(GetObjectMask, GT_OBJECT_MASK, GetObjectMask.Request(
             object_type=object_type, prefer_object_id=prefer_object_id))
@@ -340,7 +350,8 @@ class ExecutionNode(Node):
             assert first is not None  # waited for above
             self._episode.to_map(WorldPose(first.x, first.y, first.rotation))
         try:
-            subgoals = self._source().subgoals(list(request.task.instructions))
+            subgoals = self._source().subgoals(list(request.task.instructions),
+                                               request.task.goal_text)
         except RobotError as err:
             raise SubgoalSourceError(f'{self.params.subgoal_source} subgoals: {err}') from err
         phase = ExecutionPhase(NodeRobot(self, first), self.masks, self.policy, self.config)

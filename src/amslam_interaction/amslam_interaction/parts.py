@@ -21,12 +21,18 @@ from .interaction_policy import (
     OracleInteractionPolicy,
     OracleMaskSource,
 )
-from .subgoal_source import OracleSubgoalSource, ParserSubgoalSource, SubgoalSource
+from .subgoal_source import (
+    OracleSubgoalSource,
+    ParserSubgoalSource,
+    SubgoalSource,
+    TaskSubgoalSource,
+)
 
 GT_SUBGOALS = '/sim/gt/subgoals'
 GT_OBJECT_MASK = '/sim/gt/object_mask'
 GT_EXPERT_NAVIGATION = '/sim/gt/expert_navigation'
 PARSE_INSTRUCTION = '/amslam/parse_instruction'
+PARSE_TASK = '/amslam/parse_task'
 ORACLE_SERVICES = (GT_SUBGOALS, GT_OBJECT_MASK, GT_EXPERT_NAVIGATION)
 
 
@@ -38,6 +44,9 @@ class ExecutionWiring(Protocol):
 
     def parse_instruction(self, text: str, following: str) -> Any:
         """The reply of /amslam/parse_instruction for one instruction and the next."""
+
+    def parse_task(self, goal_text: str, instructions: list[str]) -> Any:
+        """The reply of /amslam/parse_task for a task's goal text and instructions."""
 
     def fetch_oracle_mask(self, object_type: str, prefer_object_id: str) -> MaskReply:
         """ORACLE: the ground-truth mask of a type in the current frame."""
@@ -58,6 +67,12 @@ def oracle_subgoals(wiring: ExecutionWiring) -> SubgoalSource:
                           'instruction at a time', services=(PARSE_INSTRUCTION,))
 def parser_subgoals(wiring: ExecutionWiring) -> SubgoalSource:
     return ParserSubgoalSource(wiring.parse_instruction)
+
+
+@SUBGOAL_SOURCES.register('task', 'the learned task reader: the goal text and every instruction '
+                          'read together, over the parsers', services=(PARSE_TASK,))
+def task_subgoals(wiring: ExecutionWiring) -> SubgoalSource:
+    return TaskSubgoalSource(wiring.parse_task)
 
 
 @INTERACTION_POLICIES.register('oracle', "ORACLE: ALFRED's expert decomposition of each "

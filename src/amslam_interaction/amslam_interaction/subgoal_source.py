@@ -10,6 +10,13 @@
   readings (probability at least ``min_alternative_probability``) go with a navigation subgoal
   as ``alternatives``, for the execution phase to fall back on when its map has no sign of the
   first.
+- :class:`TaskSubgoalSource`: one ``/amslam/parse_task`` call with the goal text and every
+  instruction (the task reader, docs/task_reader.md): one consistent reading of the whole task,
+  every subgoal with its objects named, and for each navigation the next readings' (target,
+  container) pairs as ``alternatives``.
+
+A source is handed the task's language only (``subgoals(instructions, goal_text)``): the ORACLE
+source asks the simulator for the ground truth itself; the learned ones see nothing else.
 """
 
 from __future__ import annotations
@@ -41,12 +48,12 @@ class Subgoal:
         container: receptacle type the target stands in ('' for none).
         receptacle: PutObject: where the held object goes ('' when the source does not say).
         instruction: the step-by-step instruction.
-        source: ``oracle`` or ``parser``.
+        source: ``oracle``, ``parser`` or ``task``.
         object_ids: ORACLE only: the instances the expert planned (target first; for a
             navigation subgoal, the instance its interaction pose is for); empty from the
             parser.
-        alternatives: parser only, navigation: other (target, container) readings of the
-            instruction, most probable first (container '' for none).
+        alternatives: parser and task sources, navigation: other (target, container) readings
+            of the instruction, most probable first (container '' for none).
     """
 
     index: int
@@ -91,8 +98,9 @@ class SubgoalSource(ABC):
     name: str = ''
 
     @abstractmethod
-    def subgoals(self, instructions: Sequence[str]) -> list[Subgoal]:
-        """The task's subgoals in order; SubgoalSourceError when there are none to be had."""
+    def subgoals(self, instructions: Sequence[str], goal_text: str = '') -> list[Subgoal]:
+        """The task's subgoals in order from its step-by-step instructions (and its goal text,
+        for the sources that read it); SubgoalSourceError when there are none to be had."""
 
 
 class OracleSubgoalSource(SubgoalSource):
@@ -108,7 +116,7 @@ class OracleSubgoalSource(SubgoalSource):
     def __init__(self, fetch: Callable[[], Any]) -> None:
         self.fetch = fetch
 
-    def subgoals(self, instructions: Sequence[str]) -> list[Subgoal]:
+    def subgoals(self, instructions: Sequence[str], goal_text: str = '') -> list[Subgoal]:
         reply = self.fetch()
         if not reply.success:
             raise SubgoalSourceError(f'/sim/gt/subgoals refused: {reply.message}')
@@ -137,10 +145,8 @@ class ParserSubgoalSource(SubgoalSource):
         self.parse = parse
         self.min_alternative_probability = min_alternative_probability
 
-    def subgoals(self, instructions: Sequence[str]) -> list[Subgoal]:
-        texts = [str(t) for t in instructions]
-        if not texts or not any(t.strip() for t in texts):
-            raise SubgoalSourceError('the task has no step-by-step instructions to parse')
+    def subgoals(self, instructions: Sequence[str], goal_text: str = '') -> list[Subgoal]:
+        texts = _instruction_texts(instructions)
         out = []
         for i, text in enumerate(texts):
             following = texts[i + 1] if i + 1 < len(texts) else ''
@@ -173,3 +179,57 @@ class ParserSubgoalSource(SubgoalSource):
             raise SubgoalSourceError(f'instruction {index}: the parser gave unknown subgoal type '
                                      f'{kind!r}')
         return Subgoal(index, kind, '', '', '', text, 'parser')
+
+
+def _instruction_texts(instructions: Sequence[str]) -> list[str]:
+    texts = [str(t) for t in instructions]
+    if not texts or not any(t.strip() for t in texts):
+        raise SubgoalSourceError('the task has no step-by-step instructions to parse')
+    return texts
+
+
+class TaskSubgoalSource(SubgoalSource):
+    """The task reader: the whole task in one ``/amslam/parse_task`` call.
+
+    Args:
+        parse_task: ``parse_task(goal_text, instructions)`` calls ``/amslam/parse_task`` and
+            returns its response; raises SubgoalSourceError when the service cannot be reached.
+            It is given the task's language and nothing else.
+    """
+
+    name = 'task'
+
+    def __init__(self, parse_task: Callable[[str, list[str]], Any]) -> None:
+        self.parse_task = parse_task
+
+    def subgoals(self, instructions: Sequence[str], goal_text: str = '') -> list[Subgoal]:
+        texts = _instruction_texts(instructions)
+        goal = str(goal_text).strip() or ' '.join(texts)  # a task without a goal text
+        reply = self.parse_task(goal, texts)
+        if not reply.success:
+            raise SubgoalSourceError(f'the task could not be read: {reply.message}')
+        if len(reply.subgoals) != len(texts):
+            raise SubgoalSourceError(f'the task reader gave {len(reply.subgoals)} subgoals for '
+                                     f'{len(texts)} instructions')
+        alternatives = _alternatives_by_subgoal(reply)
+        out = []
+        for i, msg in enumerate(reply.subgoals):
+            sg = subgoal_from_msg(msg)
+            if sg.type not in SUBGOAL_TYPES:
+                raise SubgoalSourceError(f'the task reader gave subgoal {i} the unknown type '
+                                         f'{sg.type!r}')
+            out.append(Subgoal(i, sg.type, sg.target, sg.container, sg.receptacle, texts[i],
+                               'task', alternatives=alternatives.get(i, ())))
+        return out
+
+
+def _alternatives_by_subgoal(reply: Any) -> dict[int, tuple[tuple[str, str], ...]]:
+    found: dict[int, list[tuple[str, str]]] = {}
+    rows = zip(getattr(reply, 'alternative_subgoal', ()),
+               getattr(reply, 'alternative_targets', ()),
+               getattr(reply, 'alternative_containers', ()), strict=False)
+    for index, target, container in rows:
+        pair = (str(target).strip(), _container(str(container)))
+        if pair[0] and pair not in found.setdefault(int(index), []):
+            found[int(index)].append(pair)
+    return {i: tuple(pairs) for i, pairs in found.items()}
