@@ -19,8 +19,9 @@ waits for. Callbacks that run in the spinning thread must not block (in amslam t
 message and notify).
 
 Tasks (coroutines awaiting futures, ``create_task``) run in the spinning thread as rclpy's own
-executors run them. ``AMSLAM_EXECUTOR=rclpy`` makes :func:`node_executor` return rclpy's
-executors instead (to compare, or if a newer rclpy changes what this relies on).
+executors run them. ``AMSLAM_EXECUTOR=rclpy`` (:func:`stock_rclpy`) gives the nodes rclpy's own
+executors and QoS event handlers instead (to compare, or if a newer rclpy changes what this
+relies on).
 """
 
 from __future__ import annotations
@@ -29,9 +30,10 @@ import os
 from collections.abc import Callable
 from concurrent.futures import Future as PoolFuture
 from concurrent.futures import ThreadPoolExecutor
-from contextlib import ExitStack, suppress
+from contextlib import suppress
 from typing import Any
 
+from rclpy.callback_groups import MutuallyExclusiveCallbackGroup, ReentrantCallbackGroup
 from rclpy.exceptions import InvalidHandle
 from rclpy.executors import Executor, ExternalShutdownException, TimeoutObject
 from rclpy.impl.implementation_singleton import rclpy_implementation as _rclpy
@@ -41,6 +43,8 @@ from rclpy.utilities import timeout_sec_to_nsec
 from rclpy.waitable import NumberOfEntities
 
 EXECUTOR_ENV = 'AMSLAM_EXECUTOR'
+# Groups whose can_execute does not depend on the entity: asked once per pass.
+_PLAIN_GROUPS = (MutuallyExclusiveCallbackGroup, ReentrantCallbackGroup)
 
 
 class _NoWake:
@@ -83,6 +87,8 @@ class LeanExecutor(Executor):
         self._pool = ThreadPoolExecutor(num_threads) if num_threads > 0 else None
         self._pooled: list[PoolFuture[None]] = []
         self._no_wake = _NoWake()
+        self._owner_signature: tuple[tuple[int, ...], ...] = ()
+        self._owner: dict[int, Any] = {}
 
     def shutdown(self, timeout_sec: float | None = None) -> bool:
         done = super().shutdown(timeout_sec)
@@ -139,10 +145,35 @@ class LeanExecutor(Executor):
             self._pooled.remove(future)
             future.result()
 
+    def _group_free(self, entity: Any, free: dict[int, bool]) -> bool:
+        """can_execute, asking each mutually exclusive or reentrant group once per pass."""
+        if entity._executor_event:
+            return False
+        group = entity.callback_group
+        if type(group) not in _PLAIN_GROUPS:
+            return bool(group.can_execute(entity))
+        key = id(group)
+        if key not in free:
+            free[key] = bool(group.can_execute(entity))
+        return free[key]
+
+    def _owners(self, nodes: list[Any]) -> dict[int, Any]:
+        """Entity id -> its node, rebuilt when the nodes or their entities change."""
+        signature = tuple((id(n), len(n._subscriptions), len(n._timers), len(n._clients),
+                           len(n._services), len(n._guards), len(list(n.waitables)))
+                          for n in nodes)
+        if signature != self._owner_signature:
+            self._owner_signature = signature
+            self._owner = {id(e): node for node in nodes
+                           for e in (*node.timers, *node.subscriptions, *node.guards,
+                                     *node.clients, *node.services, *node.waitables)}
+        return self._owner
+
     def _wait(self, timeout_nsec: int) -> list[tuple[Any, Any, Callable[[Any], Any]]]:
         """Wait for work; what is ready, in rclpy's order (timers, subscriptions, guard
         conditions, clients, services, waitables)."""
         nodes = self.get_nodes()
+        free: dict[int, bool] = {}
         subs: list[Any] = []
         timers: list[Any] = []
         clients: list[Any] = []
@@ -150,54 +181,48 @@ class LeanExecutor(Executor):
         guards: list[Any] = []
         waitables: list[Any] = []
         for node in nodes:
-            subs += [e for e in node.subscriptions if self.can_execute(e)]
-            timers += [e for e in node.timers if self.can_execute(e)]
-            clients += [e for e in node.clients if self.can_execute(e)]
-            services += [e for e in node.services if self.can_execute(e)]
-            waitables += [e for e in node.waitables if self.can_execute(e)]
+            subs += [e for e in node.subscriptions if self._group_free(e, free)]
+            timers += [e for e in node.timers if self._group_free(e, free)]
+            clients += [e for e in node.clients if self._group_free(e, free)]
+            services += [e for e in node.services if self._group_free(e, free)]
+            waitables += [e for e in node.waitables if self._group_free(e, free)]
             for gc in node.guards:
-                if self.can_execute(gc):
+                if self._group_free(gc, free):
                     if gc._executor_triggered:
                         gc.trigger()
                     guards.append(gc)
         own_guards = [g for g in (self._guard, self._sigint_gc) if g is not None]
-        ready: list[tuple[Any, Any, Callable[[Any], Any]]] = []
-        with ExitStack() as stack:
-            entered = {}
-            for kind, entities in (('sub', subs), ('timer', timers), ('client', clients),
-                                   ('service', services), ('guard', guards + own_guards)):
-                entered[kind] = []
-                for entity in entities:
-                    try:
-                        stack.enter_context(entity.handle)
-                    except InvalidHandle:
-                        continue
-                    entered[kind].append(entity)
-            count = NumberOfEntities(len(entered['sub']), len(entered['guard']),
-                                     len(entered['timer']), len(entered['client']),
-                                     len(entered['service']))
+        held: list[Any] = []  # handles held (not destroyable) while the wait set uses them
+        try:
+            live = {kind: _hold(entities, held) for kind, entities in (
+                ('sub', subs), ('timer', timers), ('client', clients), ('service', services),
+                ('guard', guards + own_guards))}
+            count = NumberOfEntities(len(live['sub']), len(live['guard']), len(live['timer']),
+                                     len(live['client']), len(live['service']))
             live_waitables = []
             for waitable in waitables:
                 try:
-                    stack.enter_context(waitable)
+                    waitable.__enter__()
                 except InvalidHandle:
                     continue
+                held.append(waitable)
                 count += waitable.get_num_entities()
                 live_waitables.append(waitable)
-            stack.enter_context(self._context.handle)
+            self._context.handle.__enter__()
+            held.append(self._context.handle)
             wait_set = _rclpy.WaitSet(count.num_subscriptions, count.num_guard_conditions,
                                       count.num_timers, count.num_clients, count.num_services,
                                       count.num_events, self._context.handle)
             wait_set.clear_entities()
-            for entity in entered['sub']:
+            for entity in live['sub']:
                 wait_set.add_subscription(entity.handle)
-            for entity in entered['client']:
+            for entity in live['client']:
                 wait_set.add_client(entity.handle)
-            for entity in entered['service']:
+            for entity in live['service']:
                 wait_set.add_service(entity.handle)
-            for entity in entered['timer']:
+            for entity in live['timer']:
                 wait_set.add_timer(entity.handle)
-            for entity in entered['guard']:
+            for entity in live['guard']:
                 wait_set.add_guard_condition(entity.handle)
             for waitable in live_waitables:
                 waitable.add_to_wait_set(wait_set)
@@ -215,28 +240,48 @@ class LeanExecutor(Executor):
                 if gc.handle.pointer in ready_guards:
                     gc._executor_triggered = True
             ready_waitables = [w for w in live_waitables if w.is_ready(wait_set)]
-        owner = {id(e): node for node in nodes
-                 for e in (*node.timers, *node.subscriptions, *node.guards, *node.clients,
-                           *node.services, *node.waitables)}
-        for tmr in entered['timer']:
+        finally:
+            for handle in reversed(held):
+                handle.__exit__(None, None, None)
+        owner = self._owners(nodes)
+        ready: list[tuple[Any, Any, Callable[[Any], Any]]] = []
+        for tmr in live['timer']:
             if tmr.handle.pointer in ready_timers and tmr.handle.is_timer_ready():
                 ready.append((tmr, owner[id(tmr)], self._take_timer))
-        ready += [(s, owner[id(s)], self._take_subscription) for s in entered['sub']
+        ready += [(s, owner[id(s)], self._take_subscription) for s in live['sub']
                   if s.handle.pointer in ready_subs]
         ready += [(g, owner[id(g)], self._take_guard_condition) for g in guards
                   if g._executor_triggered]
-        ready += [(c, owner[id(c)], self._take_client) for c in entered['client']
+        ready += [(c, owner[id(c)], self._take_client) for c in live['client']
                   if c.handle.pointer in ready_clients]
-        ready += [(s, owner[id(s)], self._take_service) for s in entered['service']
+        ready += [(s, owner[id(s)], self._take_service) for s in live['service']
                   if s.handle.pointer in ready_services]
         ready += [(w, owner[id(w)], self._take_waitable) for w in ready_waitables]
         return ready
 
 
+def _hold(entities: list[Any], held: list[Any]) -> list[Any]:
+    """The entities whose handle could be held (a destroyed one is left out)."""
+    live = []
+    for entity in entities:
+        try:
+            entity.handle.__enter__()
+        except InvalidHandle:
+            continue
+        held.append(entity.handle)
+        live.append(entity)
+    return live
+
+
+def stock_rclpy() -> bool:
+    """True when ``AMSLAM_EXECUTOR=rclpy`` asks for rclpy's own executors and event handlers."""
+    return os.environ.get(EXECUTOR_ENV, '').strip() == 'rclpy'
+
+
 def node_executor(threads: int = 1, context: Any = None) -> Executor:
     """The executor a node spins in: :class:`LeanExecutor` (``threads > 1``: its blocking
     services in a pool of that many threads), or rclpy's own with ``AMSLAM_EXECUTOR=rclpy``."""
-    if os.environ.get(EXECUTOR_ENV, '').strip() == 'rclpy':
+    if stock_rclpy():
         from rclpy.executors import MultiThreadedExecutor, SingleThreadedExecutor
 
         if threads > 1:

@@ -26,7 +26,7 @@ def spin_node(make_node: Callable[[], Any], args: list[str] | None = None,
     from rclpy.executors import ExternalShutdownException
 
     from amslam_common.executors import drop_default_event_handlers
-    from amslam_common.lean_executor import node_executor
+    from amslam_common.lean_executor import node_executor, stock_rclpy
 
     rclpy.init(args=args)
     executor = node_executor(threads)
@@ -34,7 +34,8 @@ def spin_node(make_node: Callable[[], Any], args: list[str] | None = None,
     failed: ParameterError | None = None
     try:
         node = make_node()
-        drop_default_event_handlers(node)
+        if not stock_rclpy():
+            drop_default_event_handlers(node)
         executor.add_node(node)
         executor.spin()
     except ParameterError as error:
