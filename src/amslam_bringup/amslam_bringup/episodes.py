@@ -160,6 +160,17 @@ class GraphClient:
         row['phase_s'] = phases.rounded()
         return row
 
+    def warm_up(self, split: str, seed: int, timeout_s: float) -> float:
+        """Reset the simulator once to task 0 of ``split`` (it reads the split's data then, or
+        waits for its background read): part of a graph's start-up, not of its first episode.
+        Returns the seconds it took."""
+        start = time.monotonic()
+        reply = self._call(self.reset, self._types['Reset'].Request(split=split, index=0,
+                                                                    seed=seed), timeout_s)
+        if not reply.success:
+            raise EpisodeInputError(reply.message)
+        return time.monotonic() - start
+
     def judge(self, timeout_s: float = 5.0) -> dict[str, int] | None:
         """The simulator's verdict on the episode as it stands (None if it cannot say)."""
         try:

@@ -207,7 +207,8 @@ class Evaluation:
             worker.note_pids(event.get('pids', {}))
             self.all_pids.update(worker.all_pids)
             self.startup_s[worker.run_dir.name] = round(worker.ready_at - worker.started_at, 2)
-            log(f'worker {slot} ready in {worker.ready_at - worker.started_at:.1f} s')
+            log(f'worker {slot} ready in {worker.ready_at - worker.started_at:.1f} s (the '
+                f"simulator's first reset {event.get('warm_up_s', 0):.1f} s of it)")
             self._write_status()
             self._feed(slot)
         elif kind == 'result':

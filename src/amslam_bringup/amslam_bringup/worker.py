@@ -5,14 +5,17 @@ one request per line on the worker's stdin, ``{"op": "episode", "index": I}``; e
 ends the worker. The worker answers one JSON event per line on its stdout (anything else the
 process prints goes to stderr, which the evaluation sends to ``<run folder>/worker.log``):
 
-- ``ready``: the graph is up (``pids`` of its nodes, ``startup_s``);
+- ``ready``: the graph is up and the simulator has the split's data (``pids`` of its nodes,
+  ``warm_up_s``: the simulator's first reset);
 - ``result``: one episode's results row (a failure row when it ran out of time or lost a node);
 - ``restarted``: a node was started again (``node``, ``pid``);
 - ``input_error``: the simulator refused the task (index out of range): nothing more to do;
 - ``resources``: at the end, RSS and open fds of every node process (:mod:`resources`).
 
-The graph starts once; between episodes a node that died is started again, and a node whose
-service did not answer within the episode's limit is killed and started again.
+The graph starts once, and the simulator reads the split's data once, before the first episode
+(both part of the worker's start-up, never of an episode); between episodes a node that died is
+started again, and a node whose service did not answer within the episode's limit is killed and
+started again.
 """
 
 from __future__ import annotations
@@ -47,6 +50,7 @@ from amslam_bringup.runtime import log
 from amslam_bringup.variants import Variant, variant
 
 GONE_TIMEOUT_S = 15.0  # a killed node leaves the DDS graph when its lease (10 s) runs out
+WARM_UP_TIMEOUT_S = 900.0  # the simulator's first read of a split's data, on a loaded host
 
 
 def add_worker_parser(sub: Any, common: Any) -> None:
@@ -102,9 +106,15 @@ class Worker:
         self.client.executor.spin_once(timeout_sec=timeout_s)
 
     def serve(self, requests: IO[str]) -> int:
+        try:
+            warm_up_s = self.client.warm_up(self.args.split, self.args.seed, WARM_UP_TIMEOUT_S)
+        except EpisodeInputError as error:
+            self.channel.send('input_error', index=0, message=str(error))
+            return 2
+        log(f'simulator ready for {self.args.split} in {warm_up_s:.1f} s')
         self.resources.take('ready', self.launcher.pids())
         self.channel.send('ready', worker=self.args.worker, pids=self.launcher.pids(),
-                          run_dir=str(self.launcher.run_dir))
+                          run_dir=str(self.launcher.run_dir), warm_up_s=round(warm_up_s, 2))
         for line in requests:
             if not line.strip():
                 continue
@@ -176,6 +186,8 @@ class Worker:
         self.launcher.wait_ready(self.probe, self.args.ready_timeout, names=[name],
                                  spin=self.spin)
         self.client.wait_services()
+        if name == 'sim_node':  # a new simulator reads the split's data again
+            self.client.warm_up(self.args.split, self.args.seed, WARM_UP_TIMEOUT_S)
         self.resources.take('ready', {name: pid})
         self.channel.send('restarted', worker=self.args.worker, node=name, pid=pid,
                           starts=self.launcher.starts(name))
