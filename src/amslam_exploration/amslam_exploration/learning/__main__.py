@@ -1,0 +1,9 @@
+"""``python -m amslam_exploration.learning dataset|train|eval|prior`` (see the package docs)."""
+
+from __future__ import annotations
+
+import sys
+
+from .cli import main
+
+sys.exit(main())

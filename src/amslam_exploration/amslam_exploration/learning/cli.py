@@ -1,0 +1,57 @@
+"""Command line of the exploration learning tools (docs/exploration.md)."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from collections.abc import Sequence
+
+
+def _dataset_args(sub: argparse._SubParsersAction) -> None:
+    p = sub.add_parser('dataset', help='record the exploration dataset (expert navigation)')
+    p.add_argument('--split', default='alfred_train')
+    p.add_argument('--trajectories', type=int, default=2000,
+                   help='trajectories, spread evenly over the split')
+    p.add_argument('--out', default='data/exploration', help='git-ignored folder')
+    p.add_argument('--size', type=int, default=64, help='stored frame size (pixels, square)')
+    p.add_argument('--render-size', type=int, default=128,
+                   help='rendered frame size, area-resized to --size (the graph resizes its '
+                   '300 px camera)')
+    p.add_argument('--appearance', default='varied')
+    p.add_argument('--seed', type=int, default=0)
+    p.add_argument('--shard-trajectories', type=int, default=40)
+    p.add_argument('--workers', type=int, default=2)
+    p.add_argument('--alfred-data', default=None, help='ALFRED data folder (default: searched)')
+
+
+def _train_args(sub: argparse._SubParsersAction) -> None:
+    p = sub.add_parser('train', help='train the multimodal exploration transformer')
+    p.add_argument('--data', default='data/exploration/alfred_train')
+    p.add_argument('--out', default='src/amslam_exploration/amslam_exploration/checkpoints')
+    p.add_argument('--epochs', type=int, default=12)
+    p.add_argument('--budget-min', type=float, default=45.0,
+                   help='cut the epochs after the first so that training fits (0: no limit)')
+    p.add_argument('--threads', type=int, default=1, help='torch threads (1 on a shared host)')
+    p.add_argument('--device', default='cpu', help='cpu, or cuda where one is at hand')
+    p.add_argument('--seed', type=int, default=0)
+    p.add_argument('--limit-shards', type=int, default=None, help='first N shards (smoke runs)')
+    p.add_argument('--set', action='append', metavar='KEY=VALUE',
+                   help='a TrainSettings field, or model.KEY for a ModelConfig field')
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(prog='python -m amslam_exploration.learning')
+    sub = parser.add_subparsers(dest='command', required=True)
+    _dataset_args(sub)
+    _train_args(sub)
+    argv = list(sys.argv[1:] if argv is None else argv)
+    args = parser.parse_args(argv)
+    args.argv = argv
+    if args.command == 'dataset':
+        from .dataset import main_dataset
+        return main_dataset(args)
+    if args.command == 'train':
+        from .training import main_train
+        return main_train(args)
+    parser.error(f'unknown command {args.command}')
+    return 2
