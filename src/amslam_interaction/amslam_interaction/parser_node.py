@@ -50,13 +50,14 @@ class ParserNode(Node):
         self.params = declare_parameters(self, ParserParameters)
         directory = self.params.checkpoint_dir or None
         self.parser = load_parsers(directory)
-        self.service = self.create_service(ParseInstruction, SERVICE_NAME, self._on_request)
         self.reader, self.reader_error = None, ''
         try:
             self.reader = load_task_reader(self.params.task_reader_dir or None, self.parser)
         except TaskReaderCheckpointError as err:  # parse_instruction still serves
             self.reader_error = str(err)
             self.get_logger().error(f'no task reader: {err}')
+        # the services appear once everything is loaded: a caller that sees them gets answers
+        self.service = self.create_service(ParseInstruction, SERVICE_NAME, self._on_request)
         self.task_service = self.create_service(ParseTask, TASK_SERVICE_NAME, self._on_task)
         self.get_logger().info(f'parsers loaded from {directory or "shipped checkpoints"}; '
                                f'serving {SERVICE_NAME} and {TASK_SERVICE_NAME}')
