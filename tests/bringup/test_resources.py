@@ -75,3 +75,18 @@ def test_the_worst_growth_names_its_node() -> None:
     worst = worst_growth(reports)
     assert (worst['rss_pct'], worst['rss_node']) == (7.5, 'b')
     assert (worst['fds_pct'], worst['fds_node']) == (1.0, 'b')
+
+
+def test_the_rss_after_every_episode_shows_whether_it_levels_off(tmp_path: Path) -> None:
+    log = ResourceLog()
+    fake_proc(tmp_path, 21, 100, 4)
+    log.take('ready', {'mapping_node': 21}, tmp_path)
+    for rss in (200, 300, 320, 330, 330, 331):
+        fake_proc(tmp_path, 21, rss, 4)
+        log.count_episode({'mapping_node': 21}, tmp_path)
+        log.take_missing('first_episode', {'mapping_node': 21}, tmp_path)
+    log.take('end', {'mapping_node': 21}, tmp_path)
+    run = log.report()['mapping_node'][0]
+    assert run['rss_kb_series'] == [200, 300, 320, 330, 330, 331]
+    assert run['growth_pct']['rss'] == 65.5                  # from the first episode
+    assert run['growth_pct']['rss_second_half'] == 3.44      # 320 -> 331: levelled off

@@ -83,11 +83,16 @@ class ResourceLog:
                    or moment not in self.records[name][-1]}
         self.take(moment, missing, proc)
 
-    def count_episode(self, pids: Mapping[str, int]) -> None:
+    def count_episode(self, pids: Mapping[str, int], proc: Path = PROC) -> None:
+        """One more episode for every node process, and its RSS after it (``rss_kb_series``:
+        whether memory levels off or keeps growing)."""
         for name, pid in pids.items():
             runs = self.records.get(name)
             if runs and runs[-1]['pid'] == pid:
                 runs[-1]['episodes'] = runs[-1].get('episodes', 0) + 1
+                found = sample(pid, proc)
+                if found is not None:
+                    runs[-1].setdefault('rss_kb_series', []).append(found.rss_kb)
 
     def report(self) -> dict[str, Any]:
         """Every record with its growth from 'first_episode' (else 'ready') to 'end'."""
@@ -98,12 +103,18 @@ class ResourceLog:
 
 
 def _growth(run: Mapping[str, Any]) -> dict[str, Any]:
+    """Growth from the first episode to the end, and over the second half of the episodes
+    (``rss_second_half``: a cache that fills levels off there, a leak does not)."""
     base = run.get('first_episode') or run.get('ready')
     end = run.get('end')
     if base is None or end is None:
         return {}
-    return {'growth_pct': {'rss': growth_pct(base['rss_kb'], end['rss_kb']),
-                           'fds': growth_pct(base['fds'], end['fds'])}}
+    growth: dict[str, Any] = {'rss': growth_pct(base['rss_kb'], end['rss_kb']),
+                              'fds': growth_pct(base['fds'], end['fds'])}
+    series = run.get('rss_kb_series', [])
+    if len(series) >= 4:
+        growth['rss_second_half'] = growth_pct(series[len(series) // 2 - 1], series[-1])
+    return {'growth_pct': growth}
 
 
 def worst_growth(reports: Iterable[Mapping[str, Any]], min_episodes: int = 1) -> dict[str, Any]:
