@@ -109,9 +109,8 @@ class LeanExecutor(Executor):
         self._run_tasks()
         if wait_condition() or self._is_shutdown:
             return
-        if isinstance(timeout_sec, TimeoutObject):
-            timeout_sec = timeout_sec.timeout
-        for entity, node, take in self._wait(timeout_sec_to_nsec(timeout_sec)):
+        seconds = timeout_sec.timeout if isinstance(timeout_sec, TimeoutObject) else timeout_sec
+        for entity, node, take in self._wait(timeout_sec_to_nsec(seconds)):
             if not entity.callback_group.can_execute(entity):
                 continue
             if self._pool is not None and isinstance(entity, Service) \
@@ -124,7 +123,7 @@ class LeanExecutor(Executor):
                 with self._tasks_lock:
                     self._tasks.append((task, entity, node))
             elif task.exception() is not None:
-                raise task.exception()  # type: ignore[misc]
+                raise task.exception()
         self._reap_pooled()
 
     def _run_tasks(self) -> None:
@@ -138,7 +137,7 @@ class LeanExecutor(Executor):
             self._tasks = [t for t in self._tasks if not t[0].done()]
         for task, _, _ in tasks:
             if task.done() and task.exception() is not None:
-                raise task.exception()  # type: ignore[misc]
+                raise task.exception()
 
     def _reap_pooled(self) -> None:
         for future in [f for f in self._pooled if f.done()]:
@@ -208,8 +207,9 @@ class LeanExecutor(Executor):
                 held.append(waitable)
                 count += waitable.get_num_entities()
                 live_waitables.append(waitable)
-            self._context.handle.__enter__()
-            held.append(self._context.handle)
+            context_handle: Any = self._context.handle
+            context_handle.__enter__()
+            held.append(context_handle)
             wait_set = _rclpy.WaitSet(count.num_subscriptions, count.num_guard_conditions,
                                       count.num_timers, count.num_clients, count.num_services,
                                       count.num_events, self._context.handle)
