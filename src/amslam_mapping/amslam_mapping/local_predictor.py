@@ -248,3 +248,9 @@ class OracleLocalPredictor(LocalPredictor):
 def oracle_local_predictor(settings: Any) -> LocalPredictor:
     """The ORACLE predictor with the node's ``oracle_fill_blind_rows``."""
     return OracleLocalPredictor({}, fill_blind_rows=int(settings.oracle_fill_blind_rows))
+
+
+LOCAL_PREDICTORS.register_lazy(
+    'neural', 'amslam_mapping.neural_predictor:from_parameters',
+    'the Neural SLAM CNN on the RGB frames (checkpoint local_predictor_checkpoint, '
+    "'' = the shipped one; docs/neural_slam.md)")

@@ -76,8 +76,12 @@ class MappingParameters:
 
     local_predictor: str = param('oracle', 'the local-map predictor (registry LOCAL_PREDICTORS)',
                                  choices=LOCAL_PREDICTORS.names)
+    local_predictor_checkpoint: str = param(
+        '', "the neural predictor's checkpoint file ('': the shipped one)")
     detector: str = param('oracle', 'the instance detector (registry DETECTORS)',
                           choices=DETECTORS.names)
+    detector_checkpoint: str = param(
+        '', "the learned detector's checkpoint file ('': the shipped one)")
     small_object_tau: float = param(0.8, 'confidence a small-object mask needs to be stored',
                                     low=0.0, high=1.0)
     oracle_fill_blind_rows: int = param(

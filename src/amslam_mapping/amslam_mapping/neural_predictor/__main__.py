@@ -1,0 +1,7 @@
+"""``python -m amslam_mapping.neural_predictor train|eval`` (see :mod:`.cli`)."""
+
+import sys
+
+from .cli import main
+
+sys.exit(main())
