@@ -7,7 +7,8 @@ setup(
     version='0.1.0',
     packages=find_packages(exclude=['test']),
     package_data={package_name: ['neural_predictor/checkpoints/*.pt',
-                                 'neural_predictor/checkpoints/*.json']},
+                                 'neural_predictor/checkpoints/*.json',
+                                 'segmenter/checkpoints/*.pt', 'segmenter/checkpoints/*.json']},
     data_files=[
         ('share/ament_index/resource_index/packages', ['resource/' + package_name]),
         ('share/' + package_name, ['package.xml']),

@@ -68,6 +68,7 @@ from amslam_interaction.parts import (
     PARSE_INSTRUCTION,
     PARSE_TASK,
     SUBGOAL_SOURCES,
+    needs_camera,
     services_of,
 )
 from amslam_interaction.subgoal_source import SubgoalSourceError
@@ -116,6 +117,10 @@ class ExecutionParameters:
                                     choices=INTERACTION_POLICIES.names)
     mask_source: str = param('oracle', 'where interaction masks come from (registry '
                              'MASK_SOURCES)', choices=MASK_SOURCES.names)
+    mask_checkpoint: str = param('', "the learned mask source's segmenter checkpoint ('': the "
+                                 'shipped one)')
+    image_wait_s: float = param(2.0, 'learned mask source: seconds to wait for the camera image '
+                                'of the current step', low=0.0)
     seed: int = param(0, 'seed of the random choices (random horizon, displacement)')
     max_steps: int = param(1000, "the episode's step limit", low=1)
     max_failures: int = param(10, "the episode's failure limit", low=1)
@@ -196,6 +201,11 @@ class NodeRobot(Robot):
     def state(self) -> RobotState:
         return self._state
 
+    @property
+    def stamp_ns(self) -> int:
+        """The stamp of the newest step (its camera image carries the same)."""
+        return self._key
+
     def world_to_map(self, x: float, y: float, rotation: int) -> MapPose:
         return self.node.to_map(WorldPose(float(x), float(y), int(rotation)))
 
@@ -258,7 +268,12 @@ class ExecutionNode(Node):
         self._cv = threading.Condition()
         self._episode = EpisodeStart()
         self._latest: AgentState | None = None
+        self._image: Image | None = None
+        self._robot: NodeRobot | None = None
         topics = MutuallyExclusiveCallbackGroup()
+        if needs_camera(MASK_SOURCES, p.mask_source):  # learned masks only: the newest image
+            self.create_subscription(Image, '/camera/image_raw', self._on_image, STEP_QOS,
+                                     callback_group=topics)
         self.create_subscription(AgentState, '/amslam/agent_state', self._on_state, STEP_QOS,
                                  callback_group=topics)
         self.calls = ServiceCaller(self, p.service_timeout_s, p.services())
@@ -283,6 +298,13 @@ class ExecutionNode(Node):
                                  WorldPose(float(msg.x), float(msg.y), int(msg.rotation)))
             if self._latest is None or header_ns(msg) >= header_ns(self._latest):
                 self._latest = msg
+            self._cv.notify_all()
+
+    @topic_handler
+    def _on_image(self, msg: Image) -> None:
+        with self._cv:
+            if self._image is None or header_ns(msg) >= header_ns(self._image):
+                self._image = msg
             self._cv.notify_all()
 
     def to_map(self, world: WorldPose) -> MapPose:
@@ -322,6 +344,24 @@ class ExecutionNode(Node):
             return MaskReply(False, f'bad mask from {GT_OBJECT_MASK}: {err}')
         return MaskReply(True, reply.message, reply.object_id, pixels != 0)
 
+    def latest_image(self) -> tuple[int, np.ndarray] | None:
+        robot = self._robot
+        want = robot.stamp_ns if robot is not None else 0
+        self._wait(lambda: self._image is not None and header_ns(self._image) >= want,
+                   self.params.image_wait_s)
+        with self._cv:
+            msg = self._image
+        if msg is None:
+            return None
+        try:
+            return header_ns(msg), from_image_msg(msg, 'rgb8')
+        except ImageFormatError as err:
+            self.get_logger().error(f'bad /camera/image_raw: {err}')
+            return None
+
+    def mask_checkpoint(self) -> str:
+        return self.params.mask_checkpoint
+
     def _source(self) -> Any:
         name = self.params.subgoal_source
         for service in services_of(SUBGOAL_SOURCES, name):
@@ -354,7 +394,8 @@ class ExecutionNode(Node):
                                                request.task.goal_text)
         except RobotError as err:
             raise SubgoalSourceError(f'{self.params.subgoal_source} subgoals: {err}') from err
-        phase = ExecutionPhase(NodeRobot(self, first), self.masks, self.policy, self.config)
+        self._robot = NodeRobot(self, first)
+        phase = ExecutionPhase(self._robot, self.masks, self.policy, self.config)
         task = request.task
         result = phase.run(subgoals, episode_key=(int(task.index), int(task.seed)))
         response.success = result.stop_reason != ERROR

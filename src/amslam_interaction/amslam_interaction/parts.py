@@ -51,6 +51,13 @@ class ExecutionWiring(Protocol):
     def fetch_oracle_mask(self, object_type: str, prefer_object_id: str) -> MaskReply:
         """ORACLE: the ground-truth mask of a type in the current frame."""
 
+    def latest_image(self) -> tuple[int, Any] | None:
+        """The newest /camera/image_raw frame of the current step, ``(stamp_ns, uint8 [H, W,
+        3])`` (for parts registered with ``camera=True``; None when none has come)."""
+
+    def mask_checkpoint(self) -> str:
+        """The learned mask source's checkpoint file ('': the shipped one)."""
+
 
 SUBGOAL_SOURCES: Registry[SubgoalSource] = Registry('subgoal_source')
 INTERACTION_POLICIES: Registry[InteractionPolicy] = Registry('interaction_policy')
@@ -86,6 +93,16 @@ def oracle_masks(wiring: ExecutionWiring) -> MaskSource:
     return OracleMaskSource(wiring.fetch_oracle_mask)
 
 
+MASK_SOURCES.register_lazy('learned', 'amslam_interaction.learned_masks:from_wiring',
+                           'the learned instance segmenter on the latest camera image',
+                           services=(), camera=True)
+
+
 def services_of(registry: Registry[Any], name: str) -> tuple[str, ...]:
     """The services the part ``name`` of ``registry`` calls."""
     return tuple(registry.meta(name).get('services', ()))
+
+
+def needs_camera(registry: Registry[Any], name: str) -> bool:
+    """True when the part ``name`` of ``registry`` reads the camera image."""
+    return bool(registry.meta(name).get('camera', False))

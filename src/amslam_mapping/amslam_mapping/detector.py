@@ -74,3 +74,8 @@ class OracleDetector(Detector):
 @DETECTORS.register('oracle', 'ORACLE: ground-truth instance masks, confidence 1')
 def oracle_detector(settings: Any) -> Detector:
     return OracleDetector({})
+
+
+DETECTORS.register_lazy('learned', 'amslam_mapping.segmenter.detector:from_parameters',
+                        'the learned instance segmenter on the RGB image (checkpoint: '
+                        "detector_checkpoint, '' = shipped)")

@@ -1,0 +1,113 @@
+"""The learned mask source: interaction masks from the trained segmenter on the camera image.
+
+For a requested type (the planned waypoint's target, or the receptacle / appliance of an
+interaction step) the segmenter runs on the newest ``/camera/image_raw`` frame (once per frame,
+whatever the number of types asked about) and the instance of that type (map aliases count:
+Sink finds SinkBasin) with the best score is returned: its confidence, less a penalty growing
+with the distance of its centroid from the image centre (the agent faces what the waypoint was
+chosen for). Instances below :data:`MIN_CONFIDENCE` are never returned. The planned instance id
+(``prefer_object_id``) is ground truth and is ignored: nothing here reads the simulator.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Iterable
+from typing import Any
+
+import numpy as np
+
+from amslam_mapping.observations import Detection
+from amslam_planning.horizon_search import matches_target
+
+from .interaction_policy import MaskSource
+
+MIN_CONFIDENCE = 0.3
+"""Masks less confident than this are not used for an interaction."""
+CENTRE_WEIGHT = 0.5
+"""Score penalty of a mask whose centroid lies in an image corner (linear in the distance)."""
+
+ImageFetch = Callable[[], tuple[int, np.ndarray] | None]
+Detect = Callable[[np.ndarray], list[Detection]]
+
+
+def centre_distance(mask: np.ndarray) -> float:
+    """Distance of the mask's centroid from the image centre, 0 (centre) to 1 (a corner)."""
+    rows, cols = np.nonzero(mask)
+    if rows.size == 0:
+        return 1.0
+    h, w = mask.shape
+    dy = (rows.mean() - (h - 1) / 2) / (h / 2)
+    dx = (cols.mean() - (w - 1) / 2) / (w / 2)
+    return float(min(np.hypot(dx, dy) / np.sqrt(2.0), 1.0))
+
+
+def pick_instance(detections: Iterable[Detection], object_type: str,
+                  min_confidence: float = MIN_CONFIDENCE,
+                  centre_weight: float = CENTRE_WEIGHT) -> Detection | None:
+    """The detection of ``object_type`` with the best ``confidence - centre_weight * distance``
+    among those of at least ``min_confidence`` (None if there is none)."""
+    best, best_score = None, -np.inf
+    for det in detections:
+        if not matches_target(det.object_type, object_type) or det.confidence < min_confidence:
+            continue
+        score = det.confidence - centre_weight * centre_distance(det.mask)
+        if score > best_score:
+            best, best_score = det, score
+    return best
+
+
+class LearnedMaskSource(MaskSource):
+    """Masks from a detector on the newest camera image (see the module docstring).
+
+    Args:
+        fetch: ``fetch() -> (stamp_ns, rgb uint8 [H, W, 3])`` of the newest frame, or None.
+        detect: ``detect(rgb) -> list[Detection]`` (the segmenter).
+    """
+
+    name = 'learned'
+
+    def __init__(self, fetch: ImageFetch, detect: Detect) -> None:
+        super().__init__()
+        self.fetch = fetch
+        self.detector = detect
+        self._stamp: int | None = None
+        self._detections: list[Detection] = []
+
+    def _current(self) -> list[Detection] | None:
+        frame = self.fetch()
+        if frame is None:
+            self.last_message = 'no camera image'
+            return None
+        stamp, rgb = frame
+        if stamp != self._stamp:
+            self._detections = self.detector(rgb)
+            self._stamp = stamp
+        return self._detections
+
+    def mask(self, object_type: str, prefer_object_id: str = '') -> Detection | None:
+        detections = self._current()
+        if detections is None:
+            return None
+        det = pick_instance(detections, object_type)
+        if det is None:
+            seen = sorted({d.object_type for d in detections})
+            self.last_message = (f'segmenter: no {object_type} of confidence >= '
+                                 f'{MIN_CONFIDENCE} (sees {", ".join(seen) or "nothing"})')
+            return None
+        self.last_message = f'segmenter: {det.object_type} confidence {det.confidence:.2f}'
+        return det
+
+    def detect(self, object_types: Iterable[str]) -> list[Detection]:
+        """Every detection of the types (the horizon search scores the largest confident one)."""
+        detections = self._current() or []
+        types = list(object_types)
+        return [d for d in detections if any(matches_target(d.object_type, t) for t in types)]
+
+
+def from_wiring(wiring: Any) -> MaskSource:
+    """The factory of ``mask_source: learned`` (``wiring``: :class:`~.parts.ExecutionWiring`):
+    the segmenter of ``wiring.mask_checkpoint()`` ('' = shipped) on ``wiring.latest_image()``."""
+    from amslam_mapping.segmenter.inference import Segmenter
+
+    segmenter = Segmenter.load(wiring.mask_checkpoint() or None)
+    return LearnedMaskSource(wiring.latest_image, segmenter.detect)

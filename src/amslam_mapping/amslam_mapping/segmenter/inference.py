@@ -1,0 +1,149 @@
+"""The trained segmenter as the mapping and the interaction use it: RGB in, instances out.
+
+    seg = Segmenter.load()                      # the shipped checkpoint ('' or None)
+    for det in seg.detect(rgb):                 # rgb uint8 [H, W, 3], any size
+        det.object_type, det.mask, det.confidence   # bool [H, W] mask, confidence in [0, 1]
+
+The frame is resized to the model's input (area interpolation), the network runs once, the
+instances are found at the model's resolution (:mod:`.postprocess`) and their masks returned at
+the frame's size (nearest neighbour). Nothing but the RGB image is read.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import cv2
+import numpy as np
+import torch
+
+from ..observations import Detection
+from .classes import CLASS_NAMES, INSTANCE_CLASSES, SMALL_CLASSES
+from .model import SegmenterConfig, SegmenterNet
+from .postprocess import (
+    FEATURES,
+    InstanceMaps,
+    confidences,
+    instances_from_maps,
+    resize_labels,
+)
+
+SHIPPED_CHECKPOINT = Path(__file__).resolve().parent / 'checkpoints' / 'segmenter.pt'
+
+
+def checkpoint_path(path: str | Path | None) -> Path:
+    """``path``, or the shipped checkpoint for ``None`` / ``''``."""
+    return SHIPPED_CHECKPOINT if path in (None, '') else Path(str(path))
+
+
+def save_checkpoint(path: Path, net: SegmenterNet, calibration: np.ndarray,
+                    extra: dict[str, Any] | None = None) -> None:
+    """Weights, network config, class names, calibration weights and ``extra`` in one file."""
+    path.parent.mkdir(parents=True, exist_ok=True)
+    state = {k: v.detach().to('cpu').clone() for k, v in net.state_dict().items()}
+    torch.save({'format': 1, 'config': net.config.to_dict(), 'classes': list(CLASS_NAMES),
+                'state_dict': state, 'calibration': [float(w) for w in calibration],
+                'extra': extra or {}}, path)
+
+
+@dataclass
+class FrameMaps:
+    """The network's output for a batch, at the model's resolution ``S``.
+
+    Attributes:
+        classes: ``int64 [B, S, S]`` arg-max class.
+        top_prob: ``float32 [B, S, S]`` its softmax probability.
+        boundary: ``float32 [B, S, S]`` boundary probability.
+    """
+
+    classes: np.ndarray
+    top_prob: np.ndarray
+    boundary: np.ndarray
+
+
+class Segmenter:
+    """A loaded segmenter (network + calibration); see the module docstring."""
+
+    def __init__(self, net: SegmenterNet, calibration: np.ndarray, device: str = 'cpu',
+                 min_area: int = 2, source: str = '') -> None:
+        self.net = net.to(device).eval()
+        self.device = torch.device(device)
+        if self.device.type == 'cpu':
+            self.net = self.net.memory_format(True)
+        self.calibration = np.asarray(calibration, dtype=np.float64)
+        self.size = net.config.size
+        self.min_area = min_area
+        self.source = source
+        self.instance_classes = np.zeros(net.config.n_classes, dtype=bool)
+        self.instance_classes[list(INSTANCE_CLASSES)] = True
+        self.small_classes = np.zeros(net.config.n_classes, dtype=bool)
+        self.small_classes[list(SMALL_CLASSES)] = True
+
+    @classmethod
+    def load(cls, path: str | Path | None = None, device: str = 'cpu') -> Segmenter:
+        """A checkpoint written by :func:`save_checkpoint` ('' or None: the shipped one)."""
+        where = checkpoint_path(path)
+        if not where.is_file():
+            raise FileNotFoundError(f'segmenter checkpoint {where} not found (train one: '
+                                    'python -m amslam_mapping.segmenter train)')
+        payload = torch.load(where, map_location='cpu', weights_only=True)
+        if list(payload['classes']) != list(CLASS_NAMES):
+            raise ValueError(f'{where}: trained on other classes than amslam_common.objects')
+        net = SegmenterNet(SegmenterConfig.from_dict(payload['config']))
+        net.load_state_dict(payload['state_dict'])
+        return cls(net, np.asarray(payload['calibration']), device, source=str(where))
+
+    # -- the network ------------------------------------------------------------------------
+    def prepare(self, rgb: np.ndarray) -> np.ndarray:
+        """``uint8 [H, W, 3] -> uint8 [S, S, 3]`` (area interpolation when shrinking)."""
+        if rgb.shape[:2] == (self.size, self.size):
+            return rgb
+        shrink = rgb.shape[0] > self.size
+        return np.asarray(cv2.resize(rgb, (self.size, self.size),
+                                     interpolation=cv2.INTER_AREA if shrink
+                                     else cv2.INTER_LINEAR))
+
+    @torch.inference_mode()
+    def maps(self, batch: np.ndarray) -> FrameMaps:
+        """``uint8 [B, S, S, 3]`` frames at the model's size -> :class:`FrameMaps`."""
+        x = torch.from_numpy(np.ascontiguousarray(batch)).to(self.device)
+        x = x.permute(0, 3, 1, 2).float().div_(255.0)
+        if self.device.type == 'cpu':
+            x = x.contiguous(memory_format=torch.channels_last)
+        logits = self.net(x)
+        n = self.net.config.n_classes
+        # [B, S, S, C]: contiguous for channels-last output, so the reductions run along memory
+        types = logits[:, :n].permute(0, 2, 3, 1)
+        best, classes = types.max(dim=-1)
+        top = (types - best.unsqueeze(-1)).exp_().sum(dim=-1).reciprocal_()  # softmax max
+        boundary = torch.sigmoid(logits[:, n])
+        return FrameMaps(classes.cpu().numpy(), top.float().cpu().numpy(),
+                         boundary.float().cpu().numpy())
+
+    # -- instances --------------------------------------------------------------------------
+    def instances(self, maps: FrameMaps, k: int = 0) -> tuple[InstanceMaps, np.ndarray]:
+        """The instances of frame ``k`` of ``maps`` at the model's resolution and their
+        confidences ``float [N]``."""
+        found = instances_from_maps(maps.classes[k], maps.top_prob[k], maps.boundary[k],
+                                    self.instance_classes, self.small_classes, self.min_area)
+        feats = np.array([inst.features for inst in found.instances],
+                         dtype=np.float32).reshape(len(found.instances), len(FEATURES))
+        conf = confidences(feats, self.calibration) if len(feats) else np.zeros(0)
+        return found, conf
+
+    def detect(self, rgb: np.ndarray) -> list[Detection]:
+        """``uint8 [H, W, 3]`` -> one :class:`Detection` per instance, masks ``bool [H, W]``."""
+        height, width = rgb.shape[:2]
+        maps = self.maps(self.prepare(rgb)[None])
+        found, conf = self.instances(maps)
+        if not found.instances:
+            return []
+        labels = resize_labels(found.labels, height, width)
+        out = []
+        for inst, c in zip(found.instances, conf, strict=True):
+            mask = labels == inst.label
+            if mask.any():
+                out.append(Detection(CLASS_NAMES[inst.class_index], mask, float(c)))
+        return out
