@@ -62,6 +62,11 @@ class ExplorationDriver:
         return self.budget.exhausted
 
     @property
+    def policy_turn(self) -> bool:
+        """True when the next :meth:`next_action` asks the policy (no injected action queued)."""
+        return not self._queue and self._pending is None and not self.done
+
+    @property
     def stop_reason(self) -> str | None:
         """``'stop'``, ``'failures'``, ``'steps'`` or None."""
         return self.budget.stop_reason

@@ -1,4 +1,4 @@
-"""The exploration policy interface (the multimodal exploration transformer implements it later).
+"""The exploration policy interface (random, the multimodal transformer, semantic search).
 
 A policy predicts one exploration action at a time, ``MoveAhead`` / ``RotateLeft`` /
 ``RotateRight`` or ``Stop`` (end of the current navigation subgoal's exploration). It only sees
@@ -25,10 +25,15 @@ class ExplorationSubgoal:
     Attributes:
         instruction: low-level instruction of the navigation subgoal.
         next_instruction: instruction of the following (interaction) subgoal, if any.
+        target: the object type the subgoal goes to, as the target object parser reads the
+            instructions ('' when unknown).
+        container: the receptacle type it stands in, as the parser reads it ('' for none).
     """
 
     instruction: str
     next_instruction: str | None = None
+    target: str = ''
+    container: str = ''
 
 
 @dataclass(frozen=True)
@@ -54,6 +59,11 @@ class ExplorationObservation:
         last_action_success: whether it succeeded.
         subgoal_index: index of the navigation subgoal being explored.
         step: augmented exploration steps executed so far.
+        semantic: the semantic map's confidences ``float32 [C, G, G]`` (channels
+            ``amslam_common.vocabulary.MAP_CHANNELS``, map frame), when available.
+        sighted: the object types the small-object store has a confident sighting of.
+        sightings: per sighted type, the map pose ``(row, col, rot)`` of its best sighting
+            (the one the planner navigates to).
     """
 
     map_pose: MapPose
@@ -65,16 +75,24 @@ class ExplorationObservation:
     last_action_success: bool = True
     subgoal_index: int = 0
     step: int = 0
+    semantic: np.ndarray | None = None
+    sighted: frozenset[str] = frozenset()
+    sightings: dict[str, tuple[int, int, int]] = field(default_factory=dict)
 
 
 class ExplorationPolicy(ABC):
     """Interface of exploration policies (learned multimodal, random, ...).
 
     ``explores``: False for the policy that skips the exploration phase altogether (``none``:
-    not even the initial spin).
+    not even the initial spin). ``frame_horizon_deg``: the horizon of the frames the policy
+    wants in ``observation.frame`` (the phase keeps the latest frame at that horizon of the
+    current pose; None: no frames). ``uses_subgoals``: the policy reads the task's navigation
+    subgoals (the node then parses the instructions).
     """
 
     explores: bool = True
+    frame_horizon_deg: int | None = None
+    uses_subgoals: bool = False
 
     @abstractmethod
     def reset(self, task: ExplorationTask) -> None:
@@ -111,3 +129,12 @@ def no_exploration(settings: Any) -> ExplorationPolicy:
 
 POLICIES.register_lazy('random', 'amslam_exploration.random_exploration:random_policy',
                        "random boundary-point exploration (the paper's Ablation I)")
+POLICIES.register_lazy('multimodal', 'amslam_exploration.multimodal.policy:from_parameters',
+                       'the multimodal exploration transformer (language, frames, past actions, '
+                       'explored area; checkpoint multimodal_checkpoint)')
+POLICIES.register_lazy('semantic-search', 'amslam_exploration.semantic_search:from_parameters',
+                       'search where the target is likely (a location prior learned from ALFRED '
+                       'train scenes; beyond the paper)')
+POLICIES.register_lazy('multimodal-search', 'amslam_exploration.combined:from_parameters',
+                       'the multimodal transformer, with the semantic search deciding when a '
+                       'subgoal is done and taking over after an early Stop (beyond the paper)')

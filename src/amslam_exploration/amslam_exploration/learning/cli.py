@@ -39,11 +39,41 @@ def _train_args(sub: argparse._SubParsersAction) -> None:
                    help='a TrainSettings field, or model.KEY for a ModelConfig field')
 
 
+def _prior_args(sub: argparse._SubParsersAction) -> None:
+    p = sub.add_parser('prior', help="count the semantic search's location prior")
+    p.add_argument('--split', default='alfred_train')
+    p.add_argument('--scenes', type=int, default=1000, help='trajectories, spread evenly')
+    p.add_argument('--near-m', type=float, default=1.0,
+                   help='large objects this close (footprint gap, metres) count as near')
+    p.add_argument('--out',
+                   default='src/amslam_exploration/amslam_exploration/checkpoints/'
+                   'location_prior.json')
+    p.add_argument('--alfred-data', default=None)
+
+
+def _eval_args(sub: argparse._SubParsersAction) -> None:
+    p = sub.add_parser('eval', help='offline metrics on held-out navigation segments')
+    p.add_argument('--checkpoint', default=None, help='.pt (default: the shipped one)')
+    p.add_argument('--data', default='data/exploration/alfred_dev_unseen',
+                   help='a rendered split for next-action accuracy ("" to skip)')
+    p.add_argument('--split', default='alfred_dev_unseen', help='split of the closed-loop runs')
+    p.add_argument('--trajectories', type=int, default=120,
+                   help='trajectories for the closed-loop runs (0 to skip)')
+    p.add_argument('--modes', default='full,partial,none,no-explored',
+                   help='ablation modes: full, partial, none, no-explored')
+    p.add_argument('--max-subgoal-steps', type=int, default=40)
+    p.add_argument('--render-size', type=int, default=128)
+    p.add_argument('--threads', type=int, default=1)
+    p.add_argument('--out', default='', help='also write the JSON here')
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog='python -m amslam_exploration.learning')
     sub = parser.add_subparsers(dest='command', required=True)
     _dataset_args(sub)
     _train_args(sub)
+    _prior_args(sub)
+    _eval_args(sub)
     argv = list(sys.argv[1:] if argv is None else argv)
     args = parser.parse_args(argv)
     args.argv = argv
@@ -53,5 +83,11 @@ def main(argv: Sequence[str] | None = None) -> int:
     if args.command == 'train':
         from .training import main_train
         return main_train(args)
+    if args.command == 'eval':
+        from .offline_eval import main_eval
+        return main_eval(args)
+    if args.command == 'prior':
+        from .location_prior import main_prior
+        return main_prior(args)
     parser.error(f'unknown command {args.command}')
     return 2
