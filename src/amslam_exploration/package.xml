@@ -12,7 +12,9 @@
   <exec_depend>amslam_mapping</exec_depend>
   <exec_depend>amslam_planning</exec_depend>
   <exec_depend>amslam_common</exec_depend>
+  <exec_depend>amslam_interaction</exec_depend>
   <exec_depend>std_msgs</exec_depend>
+  <exec_depend>sensor_msgs</exec_depend>
   <exec_depend>python3-numpy</exec_depend>
 
   <test_depend>python3-pytest</test_depend>

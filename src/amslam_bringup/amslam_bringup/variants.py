@@ -75,6 +75,41 @@ def _oracle_explore(name: str, description: str, planner: dict[str, object] | No
     return Variant(name, description, overrides, dict(_ORACLE_EXPLORE_PARTS))
 
 
+def _learned_explore(name: str, description: str, exploration: str,
+                     **params: object) -> Variant:
+    """Oracle perception and interaction, the planner, and a learned or search exploration
+    policy (its navigation subgoals read by the learned parsers, never the oracle's)."""
+    overrides = _merge(_ORACLE_PERCEPTION, {'exploration_node': params})
+    return Variant(name, description, overrides,
+                   {**_ORACLE_EXPLORE_PARTS, 'exploration': exploration})
+
+
+_MULTIMODAL = ('multimodal transformer (learned; navigation subgoals read by the learned '
+               'parsers)')
+_LEARNED_EXPLORE = (
+    _learned_explore('multimodal-explore', 'Table 3: the multimodal exploration module',
+                     _MULTIMODAL, policy='multimodal'),
+    _learned_explore('multimodal-explore-no-lang', 'Table 3: - lang. (no language)',
+                     _MULTIMODAL + ', no language', policy='multimodal',
+                     multimodal_language='none'),
+    _learned_explore('multimodal-explore-no-lang-partial',
+                     "Table 3: - lang. (partial): only the navigation subgoal's instruction",
+                     _MULTIMODAL + ', no next instruction', policy='multimodal',
+                     multimodal_language='partial'),
+    _learned_explore('multimodal-explore-no-explored-area', 'Table 3: - explored area',
+                     _MULTIMODAL + ', no explored area', policy='multimodal',
+                     multimodal_explored_area=False),
+    _learned_explore('semantic-search-explore',
+                     'beyond the paper: search where the target is likely (location prior '
+                     'counted from ALFRED train scenes)',
+                     'semantic search (learned location prior; navigation subgoals and targets '
+                     'read by the learned parsers)', policy='semantic-search'),
+    _learned_explore('multimodal-search-explore',
+                     'beyond the paper: the multimodal module, with the semantic search deciding '
+                     'when a subgoal is done and taking over after an early Stop',
+                     _MULTIMODAL + ' + semantic search', policy='multimodal-search'),
+)
+
 VARIANTS: dict[str, Variant] = {v.name: v for v in (
     _gt_nav('gt-nav', 'Table 1 row 1: expert navigation, oracle interaction'),
     _gt_nav('gt-nav-rand-horizon', 'Table 1: expert navigation to a random final horizon',
@@ -96,6 +131,7 @@ VARIANTS: dict[str, Variant] = {v.name: v for v in (
                     "beyond the paper, with --subgoals parser: only the target parser's first "
                     'reading (no fallback on its next readings when the map has no sign of it)',
                     execution={'use_parser_alternatives': False}),
+    *_LEARNED_EXPLORE,
 )}
 DEFAULT_VARIANT = 'oracle-random-explore'
 SUBGOAL_SOURCES = ('oracle', 'parser', 'task')

@@ -3,9 +3,14 @@
 Service ``/amslam/exploration/run`` (Explore). It runs the pure core
 :class:`amslam_exploration.phase.ExplorationPhase` with the policy named by ``policy`` (an entry of
 :data:`amslam_exploration.policy.POLICIES`: ``random`` is the paper's random exploration, appendix
-Ablation I; ``none`` skips the phase) and :class:`ExplorationDriver` (spin and zigzag
+Ablation I; ``multimodal`` the multimodal exploration transformer; ``semantic-search`` the search
+by a location prior; ``none`` skips the phase) and :class:`ExplorationDriver` (spin and zigzag
 augmentation, stop conditions); this node is the phase's world (:class:`TopicWorld`), one action
-at a time:
+at a time. For a policy that reads language (``uses_subgoals``) the request's instructions are
+read by the learned subgoal and target object parsers (in process,
+:class:`amslam_exploration.subgoals.ParserReader`): the navigation ones, with their instruction
+and the next, are the phase's subgoals. A policy that takes frames (``frame_horizon_deg``) gets
+``/camera/image_raw`` of its step's pose at that horizon.
 
 1. observe: the agent's map pose (from its latest state, the map frame starting at the episode's
    step-0 state), horizon, the explored area and the post-processed navigable map of that step;
@@ -31,9 +36,12 @@ from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any
 
+import numpy as np
 from rclpy.callback_groups import MutuallyExclusiveCallbackGroup
 from rclpy.node import Node
+from sensor_msgs.msg import Image
 
+from amslam_common.conversions import ImageFormatError, from_image_msg
 from amslam_common.episode_start import EpisodeStart, NoEpisodeStartError
 from amslam_common.map_frame import MapPose, WorldPose
 from amslam_common.params import declare_parameters, param
@@ -52,12 +60,20 @@ from amslam_exploration.phase import (
     ExplorationWorldError,
     StepMaps,
 )
-from amslam_exploration.policy import POLICIES, ExplorationTask
+from amslam_exploration.policy import POLICIES, ExplorationPolicy, ExplorationTask
+from amslam_exploration.subgoals import ParserReader, navigation_subgoals
 from amslam_mapping.map_messages import MapMessageError, explored_from_msg, semantic_map_from_msg
-from amslam_msgs.msg import AgentState, ExplorationCommand, ExploredArea, SemanticMap
+from amslam_msgs.msg import (
+    AgentState,
+    ExplorationCommand,
+    ExploredArea,
+    SemanticMap,
+    SmallObjectObservations,
+)
 from amslam_msgs.srv import Explore
 
 SERVICE = '/amslam/exploration/run'
+IMAGES_KEPT = 4
 
 
 @dataclass(frozen=True)
@@ -74,6 +90,19 @@ class ExplorationParameters:
                                   low=0.1, read_only=False)
     timing_log_every: int = param(0, 'log the mean time per step of each stage (waits included) '
                                   'after each phase (0: off)', low=0, read_only=False)
+    max_subgoal_steps: int = param(40, 'policy steps per navigation subgoal before a learned or '
+                                   'search policy ends it (multimodal, semantic-search)', low=1,
+                                   read_only=False)
+    multimodal_checkpoint: str = param('', "the multimodal policy's checkpoint (.pt with its "
+                                       '.json sidecar; empty: the shipped one)')
+    multimodal_language: str = param('full', "the multimodal policy's language: full (this and "
+                                     "the next subgoal's instruction), partial (this one only), "
+                                     'none', choices=('full', 'partial', 'none'))
+    multimodal_explored_area: bool = param(True, 'the multimodal policy reads the explored area')
+    location_prior: str = param('', "the semantic search's location prior (JSON; empty: the "
+                                'shipped one)')
+    parser_checkpoint_dir: str = param('', 'the learned parsers that read the instructions for '
+                                       'a language policy (empty: the shipped ones)')
 
 
 class TopicWorld(ExplorationWorld):
@@ -90,6 +119,8 @@ class TopicWorld(ExplorationWorld):
         self.by_seq: dict[int, AgentState] = {}
         self.map_msg: SemanticMap | None = None
         self.explored_msg: ExploredArea | None = None
+        self.objects_msg: SmallObjectObservations | None = None
+        self.images: dict[int, Image] = {}
         self.seq = 0
 
     # -- fed by the subscriptions ---------------------------------------------------------------
@@ -113,6 +144,18 @@ class TopicWorld(ExplorationWorld):
             self.explored_msg = msg
             self.cv.notify_all()
 
+    def on_objects(self, msg: SmallObjectObservations) -> None:
+        with self.cv:
+            self.objects_msg = msg
+            self.cv.notify_all()
+
+    def on_image(self, msg: Image) -> None:
+        with self.cv:
+            self.images[header_ns(msg)] = msg
+            while len(self.images) > IMAGES_KEPT:
+                del self.images[min(self.images)]
+            self.cv.notify_all()
+
     # -- the port -------------------------------------------------------------------------------
     def start(self) -> AgentView:
         state = self._wait(lambda: self.latest, 'agent state (is sim_node up and reset?)')
@@ -134,8 +177,21 @@ class TopicWorld(ExplorationWorld):
                                            'mapping_node running, and sim_node publishing '
                                            'ground truth for its oracle?)')
         explored, _ = explored_from_msg(explored_msg)
-        return StepMaps(semantic_map_from_msg(map_msg).navigable(),
-                        explored.egocentric(agent.pose))
+        semantic = semantic_map_from_msg(map_msg)
+        with self.cv:
+            objects = self.objects_msg
+        sightings = {o.object_type: (int(o.row), int(o.col), int(o.rotation))
+                     for o in (objects.observations if objects else ())}
+        return StepMaps(semantic.navigable(), explored.egocentric(agent.pose),
+                        semantic.confidences, sightings)
+
+    def image(self, agent: AgentView) -> np.ndarray | None:
+        key = agent.stamp_ns
+        msg = self._wait(lambda: self.images.get(key), f'camera image of step {agent.step_count}')
+        try:
+            return from_image_msg(msg, 'rgb8')
+        except ImageFormatError as err:
+            raise ExplorationWorldError(f'bad camera image: {err}') from err
 
     def execute(self, action: str, injected: bool) -> AgentView:
         seq = self.publish(action, injected)
@@ -186,7 +242,7 @@ class ExplorationNode(Node):
     def __init__(self, **node_kwargs: Any) -> None:
         super().__init__('exploration_node', **node_kwargs)
         self.params = declare_parameters(self, ExplorationParameters, on_change=self._on_params)
-        POLICIES.factory(self.params.policy)  # a policy that cannot load fails at start
+        probe = POLICIES.create(self.params.policy, self.params)  # fails at start, not later
         self.timer = StageTimer('step')
         self.world = TopicWorld(self)
         topics = MutuallyExclusiveCallbackGroup()
@@ -196,6 +252,12 @@ class ExplorationNode(Node):
                                  callback_group=topics)
         self.create_subscription(ExploredArea, '/amslam/explored_area', self._on_explored,
                                  LATCHED_QOS, callback_group=topics)
+        self.create_subscription(SmallObjectObservations, '/amslam/small_objects',
+                                 self._on_objects, LATCHED_QOS, callback_group=topics)
+        if probe.frame_horizon_deg is not None:
+            self.create_subscription(Image, '/camera/image_raw', self._on_image, STEP_QOS,
+                                     callback_group=topics)
+        self.reader = ParserReader(self.params.parser_checkpoint_dir)
         self.pub_cmd = self.create_publisher(ExplorationCommand, '/amslam/exploration/cmd',
                                              STEP_QOS)
         self.create_service(Explore, SERVICE, self._on_explore,
@@ -220,6 +282,26 @@ class ExplorationNode(Node):
     def _on_explored(self, msg: ExploredArea) -> None:
         self.world.on_explored(msg)
 
+    @topic_handler
+    def _on_objects(self, msg: SmallObjectObservations) -> None:
+        self.world.on_objects(msg)
+
+    @topic_handler
+    def _on_image(self, msg: Image) -> None:
+        self.world.on_image(msg)
+
+    def task(self, request: Explore.Request, policy: ExplorationPolicy) -> ExplorationTask:
+        """The phase's task: the goal, and for a language policy the parsed navigation
+        subgoals."""
+        goal = request.task.goal_text
+        if not policy.uses_subgoals:
+            return ExplorationTask(goal=goal)
+        subgoals = navigation_subgoals(list(request.task.instructions), self.reader)
+        self.get_logger().info(f'{len(subgoals)} navigation subgoals: '
+                               + '; '.join(f'{sg.target or "?"} (in {sg.container or "-"})'
+                                           for sg in subgoals))
+        return ExplorationTask(goal=goal, subgoals=subgoals)
+
     @service_handler
     def _on_explore(self, request: Explore.Request,
                     response: Explore.Response) -> Explore.Response:
@@ -234,7 +316,7 @@ class ExplorationNode(Node):
                                    ExplorationBudget(p.max_steps, p.max_failures))
         phase = ExplorationPhase(driver, self.world, self.timer)
         try:
-            result = phase.run(ExplorationTask(goal=request.task.goal_text))
+            result = phase.run(self.task(request, policy))
         except (ExplorationWorldError, NoEpisodeStartError, MapMessageError) as err:
             response.success, response.stop_reason = False, Explore.Response.STOP_ERROR
             response.message = str(err)
