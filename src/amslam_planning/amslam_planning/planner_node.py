@@ -93,6 +93,7 @@ class PlannerNode(Node):
         self._map: SemanticMap | None = None
         self._map_key = -1
         self._store = SmallObjectStore()
+        self._store_key = -1  # the sightings are published after the map of the same step
         self._episode = EpisodeStart()
         self._visited: set[tuple[int, int]] = set()
         self._state_key = -1
@@ -135,7 +136,8 @@ class PlannerNode(Node):
             self.get_logger().error(f'small-object sightings ignored: {err}')
             return
         with self._lock:
-            self._store = store
+            self._store, self._store_key = store, header_ns(msg)
+            self._lock.notify_all()
 
     @topic_handler
     def _on_state(self, msg: AgentState) -> None:
@@ -206,11 +208,13 @@ class PlannerNode(Node):
     def _snapshot(self, min_key: int
                   ) -> tuple[SemanticMap, SmallObjectStore, set[tuple[int, int]]]:
         """The map of stamp ``min_key`` or later (waiting up to map_wait_s; MAP_TIMEOUT), the
-        sightings, and the cells visited up to that step (those known by then)."""
+        sightings of that step or later (those known by then if they are late), and the cells
+        visited up to that step (those known by then)."""
         wait_s = self.params.map_wait_s
         deadline = time.monotonic() + wait_s
         with self._lock:
-            while self._map is None or self._map_key < min_key or self._state_key < min_key:
+            while self._map is None or self._map_key < min_key or self._state_key < min_key \
+                    or self._store_key < min_key:
                 remaining = deadline - time.monotonic()
                 if remaining <= 0:
                     break
