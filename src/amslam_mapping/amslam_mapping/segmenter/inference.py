@@ -54,7 +54,8 @@ class FrameMaps:
 
     Attributes:
         classes: ``int64 [B, S, S]`` arg-max class.
-        top_prob: ``float32 [B, S, S]`` its softmax probability.
+        top_prob: ``float32 [B, S, S]`` its softmax probability (1 on structure pixels, which
+            are never instances).
         boundary: ``float32 [B, S, S]`` boundary probability.
     """
 
@@ -80,6 +81,7 @@ class Segmenter:
         self.instance_classes[list(INSTANCE_CLASSES)] = True
         self.small_classes = np.zeros(net.config.n_classes, dtype=bool)
         self.small_classes[list(SMALL_CLASSES)] = True
+        self._instance_mask = torch.from_numpy(self.instance_classes)
 
     @classmethod
     def load(cls, path: str | Path | None = None, device: str = 'cpu') -> Segmenter:
@@ -117,7 +119,11 @@ class Segmenter:
         # [B, S, S, C]: contiguous for channels-last output, so the reductions run along memory
         types = logits[:, :n].permute(0, 2, 3, 1)
         best, classes = types.max(dim=-1)
-        top = (types - best.unsqueeze(-1)).exp_().sum(dim=-1).reciprocal_()  # softmax max
+        # the softmax's top probability, where it is used: pixels of instance classes
+        top = torch.ones_like(best)
+        where = self._instance_mask.to(classes.device)[classes]
+        rows = types[where]
+        top[where] = (rows - best[where].unsqueeze(-1)).exp_().sum(dim=-1).reciprocal_()
         boundary = torch.sigmoid(logits[:, n])
         return FrameMaps(classes.cpu().numpy(), top.float().cpu().numpy(),
                          boundary.float().cpu().numpy())

@@ -40,7 +40,7 @@ class TrainSettings:
     steps: int = 6000
     max_minutes: float = 22.0
     clock: str = 'cpu'
-    max_wall_minutes: float = 60.0
+    max_wall_minutes: float = 25.0
     batch: int = 16
     crop: int = 96
     lr: float = 3e-3
