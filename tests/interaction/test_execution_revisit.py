@@ -92,3 +92,11 @@ def test_with_the_planner_a_reading_out_of_view_is_navigated_to() -> None:
     assert 'revisited the reading: to ButterKnife (in CounterTop) on the map' in result.log[1]
     assert result.subgoals_completed == 2, result.log
     assert [c[0] for c in robot.plan_calls] == ['Knife', 'ButterKnife']
+
+
+def test_no_revisit_when_the_first_action_was_sent_and_failed() -> None:
+    # a Knife is in view but the pickup fails (too far, say): the reading is not what failed
+    robot = FakeRobot(expert=EXPERT, interact=lambda action, kind, h, r: action != 'PickupObject')
+    result = phase(robot, {'Knife': {30: 40}, 'ButterKnife': {30: 40}},
+                   navigation='expert').run(knife_task()[:2])
+    assert 'revisited' not in result.log[1] and 'failed' in result.log[1]

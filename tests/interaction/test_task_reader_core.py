@@ -313,3 +313,31 @@ def test_reader_falls_back_on_the_parsers_without_a_template() -> None:
     got = reader._read(['Go to the apple.'], [evidence('GotoLocation', {})], uniform_goal())
     assert got.fallback and got.subgoals[0].target == 'Apple' and got.label_pairs == {
         0: ('Apple', 'None')}
+
+
+def test_the_parsers_next_pairs_extend_the_alternatives() -> None:
+    template, _ = template_of(TWO)
+    evs = two_task_evidence({('Pencil', 'Desk'): 0.9})
+    evs[2] = evidence('GotoLocation', {('Drawer', 'None'): 0.8, ('Shelf', 'None'): 0.15})
+    readings = search(evs, [template])
+    subgoals = reading_subgoals(readings, evs)
+    assert subgoals[2].target == 'Drawer' and ('Shelf', '') in subgoals[2].alternatives
+    assert all(c == '' for _, c in subgoals[2].alternatives)  # a put's receptacle: no container
+
+
+def test_a_receptacle_no_navigation_names_is_where_the_agent_stands() -> None:
+    # slice the apple in the fridge, put the knife down right there, pick up a slice, put it
+    plan = [_goto('countertop'), _pickup(KNIFE, 'CounterTop'), _goto('fridge'), _slice(APPLE),
+            _put(KNIFE, _oid('Fridge', 6)), _pickup(APPLE + '|AppleSliced_1', 'Fridge'),
+            _goto('countertop'), _put(APPLE + '|AppleSliced_1', _oid('CounterTop', 4))]
+    traj = _traj('pick_and_place_simple', plan, object_target='Apple',
+                 parent_target='CounterTop', object_sliced=True)
+    template, _ = template_of(traj)
+    evs = [evidence('GotoLocation', {('Knife', 'CounterTop'): 0.9}),
+           evidence('PickupObject', {}),
+           evidence('GotoLocation', {('Apple', 'Fridge'): 0.9}),
+           evidence('SliceObject', {}), evidence('PutObject', {}), evidence('PickupObject', {}),
+           evidence('GotoLocation', {('CounterTop', 'None'): 0.9}), evidence('PutObject', {})]
+    subgoals = reading_subgoals(search(evs, [template]), evs)
+    assert subgoals[4].type == 'PutObject' and subgoals[4].receptacle == 'Fridge'
+    assert subgoals[5].target == 'AppleSliced' and subgoals[5].container == 'Fridge'

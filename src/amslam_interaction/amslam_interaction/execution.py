@@ -26,8 +26,9 @@ For every subgoal in order:
   mask is to be had), the agent backtracks to the next horizon of h*, h*+15, h*-15 (clipped)
   and goes on from the failed action (3 tries in all; the current horizon first when it is one
   of them).
-- **Revisiting the reading** (``revisit_readings``): when an interaction fails at its first
-  action on every horizon (nothing in the world changed) and the navigation before it carries
+- **Revisiting the reading** (``revisit_readings``): when an interaction fails because its first
+  action's object is in view at none of the horizons tried (no mask: nothing was sent, nothing
+  in the world changed) and the navigation before it carries
   other (target, container) readings, the phase chooses the first of them that the agent's
   observations show: its first action's mask is to be had at one of the horizons tried (a
   Knife was read, a ButterKnife lies there); with ``navigation='planner'``, a reading not in
@@ -261,6 +262,7 @@ class ExecutionPhase:
         self._blocked: list[tuple[int, int, int]] = []
         self._last_action = ''
         self._renamed: dict[str, str] = {}
+        self._unseen_first = True  # no mask of the current interaction was had yet
 
     # -- the phase ------------------------------------------------------------------------------
     def run(self, subgoals: Sequence[Subgoal], episode_key: Sequence[int] = ()) -> ExecutionResult:
@@ -493,15 +495,17 @@ class ExecutionPhase:
         return tries
 
     def _interact(self, sg: Subgoal) -> bool:
+        self._unseen_first = True
         ok, done = self._interact_once(sg)
         revisits = 0
-        while (not ok and done == 0 and self.config.revisit_readings
+        while (not ok and done == 0 and self._unseen_first and self.config.revisit_readings
                and revisits < self.config.max_reading_revisits):
             reading = self._revisit(sg)
             if reading is None:
                 break
             revisits += 1
             sg = self._reread(self._with_names(sg), *reading)
+            self._unseen_first = True
             ok, done = self._interact_once(sg)
         return ok
 
@@ -649,6 +653,7 @@ class ExecutionPhase:
         if det is None:
             self._note(f'h {horizon}: no {st.object_type} mask ({self.masks.last_message})')
             return False
+        self._unseen_first = False  # an action was sent: what failed was not the reading
         out = self._step(st.action, det.mask)
         if not out.success:
             self._note(f'h {horizon}: {st} failed: {out.message}')

@@ -20,13 +20,15 @@ import math
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 
+import numpy as np
+
 from ..parsers.inference import InstructionParser, ParseResult, check_instruction
 from ..parsers.labels import NAVIGATION, NO_CONTAINER
 from .constraints import Constraints
 from .evidence import InstructionEvidence, task_evidence
 from .goal_model import TASK_TYPE, GoalModel
 from .search import GoalLogp, Reading, SearchSettings, TaskSearch, Weights
-from .templates import TemplateBank, navigation_pairs, resolve
+from .templates import NONE, SLICED_SUFFIX, Step, TemplateBank, navigation_pairs, resolve
 
 MIN_ALTERNATIVE_PROBABILITY = 0.02
 MAX_ALTERNATIVES = 4
@@ -73,26 +75,51 @@ def _posteriors(readings: Sequence[Reading]) -> list[float]:
     return [w / total for w in weights]
 
 
-def reading_subgoals(readings: Sequence[Reading]) -> tuple[ReadSubgoal, ...]:
-    """The best reading's subgoals, each navigation with the other readings' pairs at that step
-    (their summed posterior at least MIN_ALTERNATIVE_PROBABILITY, at most MAX_ALTERNATIVES)."""
+def reading_subgoals(readings: Sequence[Reading],
+                     evidence: Sequence[InstructionEvidence] = ()) -> tuple[ReadSubgoal, ...]:
+    """The best reading's subgoals, each navigation with its other readings, most probable
+    first (at most MAX_ALTERNATIVES): the pairs the other kept readings give that step (their
+    summed posterior at least MIN_ALTERNATIVE_PROBABILITY), then the target parser's own next
+    pairs for its instruction (``evidence``; probability at least MIN_ALTERNATIVE_PROBABILITY)."""
     posts = _posteriors(readings)
     resolved = [resolve(r.template, r.assignment) for r in readings]
+    template = readings[0].template
     out = []
     for i, step in enumerate(resolved[0]):
-        alternatives: tuple[tuple[str, str], ...] = ()
+        alternatives: list[tuple[str, str]] = []
+        first = (step.target, _container(step.container))
         if step.action == NAVIGATION:
             mass: dict[tuple[str, str], float] = {}
             for steps, p in zip(resolved, posts, strict=True):
                 pair = (steps[i].target, _container(steps[i].container))
                 mass[pair] = mass.get(pair, 0.0) + p
-            first = (step.target, _container(step.container))
             ranked = sorted((p for p in mass if p != first), key=lambda p: -mass[p])
-            alternatives = tuple(p for p in ranked
-                                 if mass[p] >= MIN_ALTERNATIVE_PROBABILITY)[:MAX_ALTERNATIVES]
+            alternatives = [p for p in ranked if mass[p] >= MIN_ALTERNATIVE_PROBABILITY]
+            if i < len(evidence):
+                for pair in _parser_pairs(evidence[i], template.steps[i]):
+                    if pair != first and pair not in alternatives:
+                        alternatives.append(pair)
         out.append(ReadSubgoal(step.action, step.target, _container(step.container),
-                               _container(step.receptacle), alternatives))
+                               _container(step.receptacle),
+                               tuple(alternatives[:MAX_ALTERNATIVES])))
     return tuple(out)
+
+
+def _parser_pairs(evidence: InstructionEvidence, step: Step) -> list[tuple[str, str]]:
+    """The target parser's most probable pairs for a navigation of the template, named for the
+    execution phase (a slice as ``AppleSliced``; no container where the template has none)."""
+    if step.container.kind == NONE:
+        pairs = [(t, NO_CONTAINER, lp) for t, lp in evidence.best_targets(
+            MAX_ALTERNATIVES + 1, NO_CONTAINER)]
+    else:
+        table = evidence.joint
+        order = np.argsort(-table, axis=None)[:MAX_ALTERNATIVES + 1]
+        pairs = [(evidence.names.targets[k % table.shape[1]],
+                  evidence.names.containers[k // table.shape[1]], float(table.flat[k]))
+                 for k in order]
+    suffix = SLICED_SUFFIX if step.target.sliced else ''
+    return [(t + suffix, _container(c)) for t, c, lp in pairs
+            if lp >= math.log(MIN_ALTERNATIVE_PROBABILITY)]
 
 
 def fallback_subgoals(results: Sequence[ParseResult]) -> tuple[ReadSubgoal, ...]:
@@ -155,6 +182,6 @@ class TaskReader:
                                _fallback_pairs(results), 0.0, fallback=True)
         best = readings[0]
         return TaskReading(best.template.task_type, math.exp(goal[TASK_TYPE][
-            best.template.task_type]), reading_subgoals(readings),
+            best.template.task_type]), reading_subgoals(readings, evidence),
             navigation_pairs(best.template, best.assignment), _posteriors(readings)[0],
             readings=tuple(readings))

@@ -290,7 +290,19 @@ class TaskSearch:
         if kind == LOC:
             names.setdefault(NO_CONTAINER, FLOOR)
         ranked = sorted(names, key=lambda n: (-names[n], n))[:width]
-        return ranked or ['']
+        return ranked or self._where_the_agent_stands(template, v)
+
+    def _where_the_agent_stands(self, template: Template, var: int) -> list[str]:
+        """A receptacle no navigation names (the knife put down right after slicing, where the
+        agent stands): the container the last navigation before its first use is most probably
+        read to have (the only value: no evidence to choose by)."""
+        first = next(i for i, s in enumerate(template.steps)
+                     if var in (s.target.var, s.container.var, s.receptacle.var))
+        before = [i for i in template.navigations if i < first]
+        if not before:
+            return ['']
+        ranked = self.evidence[before[-1]].best_containers(self.settings.free_width + 1)
+        return [n for n, _ in ranked if n != NO_CONTAINER][:1] or ['']
 
     def _complete(self, template: Template, roles: Mapping[str, str],
                   group: Sequence[tuple[str, int]], domains: Mapping[tuple[str, int], list[str]],
