@@ -124,7 +124,7 @@ def main() -> int:
 
     def body(probe: Any, launcher: GraphLauncher) -> int:
         client = GraphClient(probe, launcher)
-        report['warm_up_s'] = round(client.warm_up(args.split, 0, 900.0), 2)
+        report['warm_up_s'] = round(client.warm_up(args.split, args.warmup_index, 0, 900.0), 2)
         client.run(EpisodeRequest(args.split, args.warmup_index, 0), chosen)
         pids = launcher.pids()
         spies: dict[str, tuple[subprocess.Popen[bytes], Path]] = {}

@@ -61,3 +61,22 @@ def test_a_failure_row_counts_as_a_failed_episode_with_its_reason() -> None:
     assert summary['gc'] == pytest.approx(1 / 4)
     assert summary['errors'] == {'node_died': 1, 'timeout': 1}
     assert [f['index'] for f in summary['failed_episodes']] == [7, 7]
+
+
+def test_the_patient_waits_are_parameters_the_nodes_declare_and_a_variant_wins() -> None:
+    from amslam_bringup.limits import PATIENT_WAITS, patient, patient_variant
+    from amslam_bringup.variants import variant
+    from amslam_common.params import check_value, specs
+    from tests.bringup.test_variants import parameters_of
+
+    for node, waits in PATIENT_WAITS.items():
+        declared = specs(parameters_of(node))
+        for key, value in waits.items():
+            default, spec = declared[key]
+            check_value(key, value, default, spec)
+    merged = patient({'planner_node': {'map_wait_s': 5.0, 'use_backup_steps': False}})
+    assert merged['planner_node'] == {'map_wait_s': 5.0, 'use_backup_steps': False}
+    assert merged['exploration_node']['step_timeout_s'] == 60.0
+    chosen = patient_variant(variant('oracle-random-explore'))
+    assert chosen.overrides['execution_node']['service_timeout_s'] == 120.0
+    assert chosen.overrides['exploration_node']['policy'] == 'random'

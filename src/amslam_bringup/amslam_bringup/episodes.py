@@ -15,7 +15,7 @@ from typing import Any
 from amslam_bringup.graph import amslam_graph
 from amslam_bringup.graph_run import run_graph
 from amslam_bringup.launcher import GraphError, GraphLauncher
-from amslam_bringup.limits import Deadline, EpisodeTimeoutError
+from amslam_bringup.limits import Deadline, EpisodeTimeoutError, patient_variant
 from amslam_bringup.report import format_episode_line
 from amslam_bringup.runtime import log
 from amslam_bringup.shards import eval_indices
@@ -160,12 +160,12 @@ class GraphClient:
         row['phase_s'] = phases.rounded()
         return row
 
-    def warm_up(self, split: str, seed: int, timeout_s: float) -> float:
-        """Reset the simulator once to task 0 of ``split`` (it reads the split's data then, or
-        waits for its background read): part of a graph's start-up, not of its first episode.
-        Returns the seconds it took."""
+    def warm_up(self, split: str, index: int, seed: int, timeout_s: float) -> float:
+        """Reset the simulator once to the task that comes next (it reads the split's data
+        then, or waits for its background read): part of a graph's start-up, not of its first
+        episode. Returns the seconds it took."""
         start = time.monotonic()
-        reply = self._call(self.reset, self._types['Reset'].Request(split=split, index=0,
+        reply = self._call(self.reset, self._types['Reset'].Request(split=split, index=index,
                                                                     seed=seed), timeout_s)
         if not reply.success:
             raise EpisodeInputError(reply.message)
@@ -251,7 +251,7 @@ def _result(request: EpisodeRequest, chosen: Variant, task: Any, explored: Any, 
 
 
 def run_episode_command(args: argparse.Namespace) -> int:
-    chosen = variant(args.variant, args.subgoals, args.seed)
+    chosen = patient_variant(variant(args.variant, args.subgoals, args.seed))
     request = EpisodeRequest(args.split, args.index, args.seed)
 
     def body(probe: Any, launcher: GraphLauncher) -> int:

@@ -28,7 +28,12 @@ from typing import Any
 from amslam_bringup.dispatch import Dispatch
 from amslam_bringup.episodes import episode_args
 from amslam_bringup.graph_run import choose_domain
-from amslam_bringup.limits import DEFAULT_EPISODE_LIMIT_S, EpisodeError, failure_row
+from amslam_bringup.limits import (
+    DEFAULT_EPISODE_LIMIT_S,
+    EpisodeError,
+    failure_row,
+    patient_variant,
+)
 from amslam_bringup.report import build_summary, format_table, write_summary
 from amslam_bringup.resources import left_behind, worst_growth
 from amslam_bringup.results import (
@@ -109,7 +114,7 @@ def _prepare(args: argparse.Namespace, chosen: Variant) -> tuple[Results, list[i
 
 def run_eval_command(args: argparse.Namespace) -> int:
     try:
-        chosen = variant(args.variant, args.subgoals, args.seed)
+        chosen = patient_variant(variant(args.variant, args.subgoals, args.seed))
         args.out.mkdir(parents=True, exist_ok=True)
         results, indices = _prepare(args, chosen)
     except (ValueError, ResultsError) as error:
@@ -182,6 +187,7 @@ class Evaluation:
         worker = start_worker(self.config, slot, domain, self.run_root / name, self.events, gen)
         self.workers[slot] = worker
         self.all_pids.add(worker.process.pid)
+        self._feed(slot)  # its first task now: the worker warms its simulator up with it
         log(f'worker {slot}: ROS_DOMAIN_ID={domain}, run folder {worker.run_dir} '
             f'(export ROS_DOMAIN_ID={domain} to look at it)')
         self._write_status()
@@ -210,7 +216,6 @@ class Evaluation:
             log(f'worker {slot} ready in {worker.ready_at - worker.started_at:.1f} s (the '
                 f"simulator's first reset {event.get('warm_up_s', 0):.1f} s of it)")
             self._write_status()
-            self._feed(slot)
         elif kind == 'result':
             self._record(slot, event['row'])
             self._feed(slot)

@@ -9,13 +9,37 @@ the node and the last lines of its log.
 
 from __future__ import annotations
 
+import dataclasses
 import time
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 from typing import Any
 
 DEFAULT_EPISODE_LIMIT_S = 600.0
+# The nodes' own waits inside an episode are safety nets. Their defaults (2 to 10 s) fire on a
+# loaded host (a map 2 s late makes the planner answer MAP_TIMEOUT, which fails a navigation),
+# and then the same episode does something else. Graphs that orchestrate.py starts wait long
+# instead: the episode's wall-clock limit is what stops an episode that hangs.
+PATIENT_WAITS: dict[str, dict[str, float]] = {
+    'planner_node': {'map_wait_s': 60.0},
+    'exploration_node': {'step_timeout_s': 60.0},
+    'execution_node': {'service_timeout_s': 120.0, 'state_wait_s': 60.0, 'image_wait_s': 60.0},
+}
 ERROR_KINDS = ('timeout', 'node_died', 'worker_died', 'graph_error')
+
+
+def patient(overrides: Mapping[str, Mapping[str, Any]]) -> dict[str, dict[str, Any]]:
+    """``overrides`` (node -> parameters) with PATIENT_WAITS added; a variant's own value of
+    one of them wins."""
+    merged = {node: dict(waits) for node, waits in PATIENT_WAITS.items()}
+    for node, params in overrides.items():
+        merged.setdefault(node, {}).update(params)
+    return merged
+
+
+def patient_variant(chosen: Any) -> Any:
+    """The variant with :func:`patient` overrides (its ``parameters`` in the results say so)."""
+    return dataclasses.replace(chosen, overrides=patient(chosen.overrides))
 
 
 class EpisodeTimeoutError(TimeoutError):

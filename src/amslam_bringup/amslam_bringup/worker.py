@@ -6,7 +6,8 @@ ends the worker. The worker answers one JSON event per line on its stdout (anyth
 process prints goes to stderr, which the evaluation sends to ``<run folder>/worker.log``):
 
 - ``ready``: the graph is up and the simulator has the split's data (``pids`` of its nodes,
-  ``warm_up_s``: the simulator's first reset);
+  ``warm_up_s``: the simulator's first reset, to the first task sent, so that no step-0 state of
+  another task is still on its way when the episode starts);
 - ``result``: one episode's results row (a failure row when it ran out of time or lost a node);
 - ``restarted``: a node was started again (``node``, ``pid``);
 - ``input_error``: the simulator refused the task (index out of range): nothing more to do;
@@ -21,10 +22,12 @@ started again.
 from __future__ import annotations
 
 import argparse
+import itertools
 import json
 import os
 import sys
 import time
+from collections.abc import Iterator
 from pathlib import Path
 from typing import IO, Any
 
@@ -44,6 +47,7 @@ from amslam_bringup.limits import (
     EpisodeError,
     EpisodeTimeoutError,
     failure_row,
+    patient_variant,
 )
 from amslam_bringup.resources import ResourceLog
 from amslam_bringup.runtime import log
@@ -61,6 +65,17 @@ def add_worker_parser(sub: Any, common: Any) -> None:
     parser.add_argument('--run-dir', type=Path, default=None, help='run folder to use')
     parser.add_argument('--episode-limit', type=float, default=DEFAULT_EPISODE_LIMIT_S)
     parser.set_defaults(handler=run_worker_command)
+
+
+def _requested_indices(requests: IO[str]) -> Iterator[int]:
+    """The task indices of the evaluation's requests, until end of input or another op."""
+    for line in requests:
+        if not line.strip():
+            continue
+        request = json.loads(line)
+        if request.get('op') != 'episode':
+            return
+        yield int(request['index'])
 
 
 def owner_of(service: str, specs: dict[str, NodeSpec]) -> str:
@@ -106,22 +121,22 @@ class Worker:
         self.client.executor.spin_once(timeout_sec=timeout_s)
 
     def serve(self, requests: IO[str]) -> int:
-        try:
-            warm_up_s = self.client.warm_up(self.args.split, self.args.seed, WARM_UP_TIMEOUT_S)
-        except EpisodeInputError as error:
-            self.channel.send('input_error', index=0, message=str(error))
-            return 2
-        log(f'simulator ready for {self.args.split} in {warm_up_s:.1f} s')
+        indices = _requested_indices(requests)
+        first = next(indices, None)
+        if first is not None:
+            try:
+                warm_up_s = self.client.warm_up(self.args.split, first, self.args.seed,
+                                                WARM_UP_TIMEOUT_S)
+            except EpisodeInputError as error:
+                self.channel.send('input_error', index=first, message=str(error))
+                return 2
+            log(f'simulator ready for {self.args.split} in {warm_up_s:.1f} s')
         self.resources.take('ready', self.launcher.pids())
         self.channel.send('ready', worker=self.args.worker, pids=self.launcher.pids(),
-                          run_dir=str(self.launcher.run_dir), warm_up_s=round(warm_up_s, 2))
-        for line in requests:
-            if not line.strip():
-                continue
-            request = json.loads(line)
-            if request.get('op') != 'episode':
-                break
-            row = self.episode(int(request['index']))
+                          run_dir=str(self.launcher.run_dir),
+                          warm_up_s=round(warm_up_s, 2) if first is not None else 0.0)
+        for index in itertools.chain([first] if first is not None else [], indices):
+            row = self.episode(index)
             if row is None:
                 return 2
             self.channel.send('result', row=row)
@@ -131,7 +146,7 @@ class Worker:
 
     def episode(self, index: int) -> dict[str, Any] | None:
         """One episode's row (a failure row if it did not finish); None on bad input."""
-        self.heal()
+        self.heal(index)
         args = self.args
         request = EpisodeRequest(args.split, index, args.seed)
         start = time.monotonic()
@@ -167,17 +182,17 @@ class Worker:
             self.stuck.add(node)
         return self._failed(EpisodeError('timeout', str(stuck), node, log_tail), start, judged)
 
-    def heal(self) -> None:
+    def heal(self, index: int) -> None:
         """Start again every node that died, or did not answer in time, since the last
-        episode."""
+        episode (``index``: the episode that comes next)."""
         dead = set(self.launcher.dead)
         for name in sorted(dead):
-            self.restart(name, why='died')
+            self.restart(name, index, why='died')
         for name in sorted(self.stuck - dead):
-            self.restart(name, why='did not answer in time')
+            self.restart(name, index, why='did not answer in time')
         self.stuck.clear()
 
-    def restart(self, name: str, why: str) -> None:
+    def restart(self, name: str, index: int, why: str) -> None:
         log(f"restarting node '{name}' ({why})")
         self.launcher.kill(name)
         if not self.launcher.wait_gone(self.probe, name, GONE_TIMEOUT_S, spin=self.spin):
@@ -187,14 +202,14 @@ class Worker:
                                  spin=self.spin)
         self.client.wait_services()
         if name == 'sim_node':  # a new simulator reads the split's data again
-            self.client.warm_up(self.args.split, self.args.seed, WARM_UP_TIMEOUT_S)
+            self.client.warm_up(self.args.split, index, self.args.seed, WARM_UP_TIMEOUT_S)
         self.resources.take('ready', {name: pid})
         self.channel.send('restarted', worker=self.args.worker, node=name, pid=pid,
                           starts=self.launcher.starts(name))
 
 
 def run_worker_command(args: argparse.Namespace) -> int:
-    chosen = variant(args.variant, args.subgoals, args.seed)
+    chosen = patient_variant(variant(args.variant, args.subgoals, args.seed))
     channel = Channel()
 
     def body(probe: Any, launcher: GraphLauncher) -> int:
