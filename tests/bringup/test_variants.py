@@ -41,7 +41,7 @@ def test_a_typo_or_a_bad_choice_is_caught() -> None:
     declared = specs(parameters_of('mapping_node'))
     assert 'local_predictr' not in declared
     default, spec = declared['local_predictor']
-    with pytest.raises(ParameterError, match="not one of: oracle"):
+    with pytest.raises(ParameterError, match="not one of: neural, oracle"):
         check_value('local_predictor', 'bogus', default, spec)
 
 

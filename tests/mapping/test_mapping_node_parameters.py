@@ -15,8 +15,10 @@ pytestmark = pytest.mark.graph
 
 @pytest.mark.parametrize(('override', 'expected'), [
     ('local_predictr:=neural', "mapping_node has no parameter 'local_predictr' (its parameters: "
-                               'detector, local_predictor,'),
-    ('local_predictor:=bogus', "parameter 'local_predictor' is 'bogus', not one of: oracle"),
+                               'detector, detector_checkpoint, local_predictor, '
+                               'local_predictor_checkpoint,'),
+    ('local_predictor:=bogus', "parameter 'local_predictor' is 'bogus', not one of: neural, "
+                               'oracle'),
 ])
 def test_a_bad_parameter_stops_the_node_naming_it(override: str, expected: str) -> None:
     done = subprocess.run([ROS2, 'run', 'amslam_mapping', 'mapping_node', '--ros-args', '-p',

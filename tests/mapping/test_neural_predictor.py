@@ -71,9 +71,9 @@ def test_mirror_augmentation_flips_frames_and_patch_together() -> None:
 
 
 def test_learning_rate_decays_over_the_second_half() -> None:
-    assert learning_rate(0, 100, 5e-3, 0.5) == learning_rate(49, 100, 5e-3, 0.5) == 5e-3
-    assert learning_rate(75, 100, 5e-3, 0.5) == pytest.approx(2.5e-3)
-    assert learning_rate(100, 100, 5e-3, 0.5) == 0.0
+    assert learning_rate(0.0, 5e-3, 0.5) == learning_rate(0.49, 5e-3, 0.5) == 5e-3
+    assert learning_rate(0.75, 5e-3, 0.5) == pytest.approx(2.5e-3)
+    assert learning_rate(1.0, 5e-3, 0.5) == 0.0
 
 
 def test_resize_is_area_averaging() -> None:

@@ -3,7 +3,8 @@
     train [--data data/perception] [--out CHECKPOINT.pt] [--device cpu|cuda] [--threads 1]
           [--cache data/neural_slam_cache] [--shards N] [--set key=value ...]
     eval  [--checkpoint PATH] [--data data/perception] [--split alfred_dev_unseen]
-          [--tasks 8] [--stride S] [--max-steps 500] [--no-map] [--device cpu|cuda]
+          [--tasks 8] [--stride S] [--max-steps 500] [--drivers oracle[,neural]]
+          [--no-map] [--no-patch] [--fixed-sample] [--device cpu|cuda]
 
 ``train`` reads alfred_train's pose groups, holds out the validation floor plans
 (:func:`~.data.is_validation_floor_plan`) to choose the kept state, and writes the checkpoint
@@ -128,7 +129,7 @@ def train(args: argparse.Namespace) -> int:
     model = LocalMapNet(config)
     result = fit(model, groups, train_rows, val_rows, settings, device, not args.quiet, log)
     index = json.loads((split_dir / 'index.json').read_text())
-    sidecar = {
+    sidecar: dict[str, Any] = {
         'command': 'python -m amslam_mapping.neural_predictor ' + shlex.join(sys.argv[1:]),
         'model': 'the Neural SLAM local-map CNN (docs/neural_slam.md)',
         'data': {'split': TRAIN_SPLIT, 'folder': str(split_dir), 'config': index['config'],
@@ -150,10 +151,27 @@ def train(args: argparse.Namespace) -> int:
                     'torch': torch.__version__, 'python': platform.python_version()},
         'git_commit': _git_commit(),
     }
+    if not args.no_fixed_sample:
+        sidecar['fixed_sample'] = _fixed_sample_metrics(model, result.state_dict, args.quiet)
+    sidecar['time']['total_s'] = round(time.time() - started, 1)
     checkpoint.save(args.out, model, result.state_dict, sidecar)
     print(json.dumps({'checkpoint': str(args.out), 'kept': sidecar['kept'],
                       'time': sidecar['time']}, indent=1))
     return 0
+
+
+def _fixed_sample_metrics(model: LocalMapNet, state_dict: dict[str, torch.Tensor],
+                          quiet: bool) -> dict[str, Any]:
+    """The kept state's patch metrics on the fixed alfred_dev_unseen sample (reported in the
+    sidecar and checked by the test; never used to choose anything)."""
+    from .evaluation import fixed_sample, fixed_sample_metrics
+    from .predictor import NeuralLocalPredictor
+
+    if not quiet:
+        print('rendering the fixed development sample', file=sys.stderr)
+    model.load_state_dict(state_dict)
+    return fixed_sample_metrics(NeuralLocalPredictor(model.cpu().eval(), threads=None),
+                                fixed_sample())
 
 
 def evaluate(args: argparse.Namespace) -> int:
@@ -182,6 +200,8 @@ def parser() -> argparse.ArgumentParser:
         c.add_argument('--shards', type=int, default=None, help='only the first N shards')
         c.add_argument('--quiet', action='store_true', help='no progress bars')
     t.add_argument('--out', type=Path, default=checkpoint.DEFAULT_CHECKPOINT)
+    t.add_argument('--no-fixed-sample', action='store_true',
+                   help='skip the fixed alfred_dev_unseen sample of the sidecar')
     t.add_argument('--set', action='append', default=[], metavar='KEY=VALUE',
                    help='a TrainSettings field, or model.<field> of ModelConfig')
     e.add_argument('--checkpoint', default='', help="'' = the shipped checkpoint")
@@ -191,6 +211,11 @@ def parser() -> argparse.ArgumentParser:
     e.add_argument('--max-steps', type=int, default=500, help='exploration budget per task')
     e.add_argument('--no-map', action='store_true', help='patch metrics only')
     e.add_argument('--no-patch', action='store_true', help='map metrics only')
+    e.add_argument('--fixed-sample', action='store_true',
+                   help='also the fixed 300 px sample the sidecar cites')
+    e.add_argument('--drivers', default='oracle',
+                   help="whose map drives the explorations: 'oracle' (both predictors map the "
+                        "same frames), 'neural' (closed loop) or 'oracle,neural'")
     return p
 
 

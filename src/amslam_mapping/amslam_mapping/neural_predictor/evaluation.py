@@ -302,8 +302,13 @@ def evaluate_command(args: argparse.Namespace) -> dict[str, Any]:
                                      args.quiet)
     if not args.no_map:
         indices = [i * args.stride for i in range(args.tasks)]
+        drivers = tuple(d for d in args.drivers.split(',') if d)
         out['map'] = {'tasks': indices, 'max_steps': args.max_steps,
                       **map_metrics(model.cpu(), args.split, indices, args.max_steps,
-                                    quiet=args.quiet)}
+                                    drivers, quiet=args.quiet)}
+    if args.fixed_sample:
+        out['fixed_sample'] = fixed_sample_metrics(NeuralLocalPredictor(model.cpu(),
+                                                                        threads=None),
+                                                   fixed_sample())
     out['seconds'] = round(time.monotonic() - began, 1)
     return out

@@ -6,12 +6,15 @@ binary cross-entropy of each ``(channel, cell)`` logit against the ground-truth 
 *all* 70 cells, with the cells no pixel of the group sees weighted by ``unseen_weight`` (the
 ground truth there is known, and the map needs something there, e.g. the row just ahead of the
 agent that the cameras cannot see, but the images hold less evidence for it). Optimiser: Adam
-at ``lr`` (the paper's 5e-3), constant for the first half of the steps, then linear decay to 0.
+at ``lr``, constant for the first half of the steps, then linear decay to 0 (the paper's
+schedule; its 5e-3 diverged now and then for this from-scratch encoder and learned less in the
+same steps than 1e-3, docs/neural_slam.md).
 Augmentation: a left-right mirror of the three frames with the patch's columns (the camera is
 centred on the agent's column), and now and then one horizon slot left empty (the mapping node
 may predict from fewer than 3 frames). The checkpoint kept is the one with the best
-:func:`~.metrics.selection_score` on the held-out train floor plans, evaluated after every
-``1 / evals_per_epoch`` of an epoch.
+:func:`~.metrics.selection_score` on the held-out train floor plans, evaluated ``evaluations``
+times over the run. A run ends after ``epochs`` or ``max_train_minutes``, whichever comes first
+(:func:`fit`).
 """
 
 from __future__ import annotations
@@ -37,15 +40,16 @@ from .model import LocalMapNet
 class TrainSettings:
     """What a training run depends on (saved in the sidecar)."""
 
-    epochs: int = 3
-    batch_size: int = 64
-    lr: float = 5e-3
+    epochs: int = 1
+    batch_size: int = 32
+    lr: float = 1e-3
     decay_from: float = 0.5
     unseen_weight: float = 0.5
     flip: bool = True
     drop_frame: float = 0.1
-    evals_per_epoch: int = 2
-    max_validation_groups: int = 4000
+    evaluations: int = 4
+    max_validation_groups: int = 2000
+    max_train_minutes: float = 24.0
     seed: int = 0
 
     def to_dict(self) -> dict[str, Any]:
@@ -63,12 +67,11 @@ class TrainResult:
     steps: int = 0
 
 
-def learning_rate(step: int, total: int, lr: float, decay_from: float) -> float:
-    """``lr`` until ``decay_from * total`` steps, then linear to 0 at ``total``."""
-    start = int(decay_from * total)
-    if step < start or total <= start:
+def learning_rate(progress: float, lr: float, decay_from: float) -> float:
+    """``lr`` until ``progress`` (0..1) reaches ``decay_from``, then linear to 0 at 1."""
+    if progress < decay_from:
         return lr
-    return lr * max(total - step, 0) / (total - start)
+    return lr * max(1.0 - progress, 0.0) / (1.0 - decay_from)
 
 
 def make_batch(groups: GroupSet, rows: np.ndarray, rng: np.random.Generator | None,
@@ -140,55 +143,72 @@ def _validation_rows(rows: np.ndarray, limit: int) -> np.ndarray:
 def fit(model: LocalMapNet, groups: GroupSet, train_rows: np.ndarray, val_rows: np.ndarray,
         settings: TrainSettings, device: torch.device, show_progress: bool = True,
         log: Callable[[str], None] | None = None) -> TrainResult:
-    """Train ``model`` on ``train_rows`` of ``groups``; keep the best state on ``val_rows``."""
+    """Train ``model`` on ``train_rows`` of ``groups``; keep the best state on ``val_rows``.
+
+    Progress runs from 0 to 1 over ``epochs`` passes, or over ``max_train_minutes`` of wall
+    time when that comes first (the machine is shared: the time a step takes varies), so the
+    schedule (constant, then linear decay from ``decay_from``) always completes. The held-out
+    groups are evaluated when progress passes each of ``evaluations`` even fractions.
+    """
     rng = np.random.default_rng(settings.seed)
     torch.manual_seed(settings.seed)
     model.to(device).train()
     optimiser = torch.optim.Adam(model.parameters(), lr=settings.lr)
     per_epoch = max(len(train_rows) // settings.batch_size, 1)
     total = per_epoch * settings.epochs
-    eval_at = {round(per_epoch * (k + 1) / settings.evals_per_epoch)
-               for k in range(settings.evals_per_epoch)}
+    budget_s = settings.max_train_minutes * 60.0
     val_rows = _validation_rows(val_rows, settings.max_validation_groups)
     result = TrainResult({}, {'score': -1.0})
-    start, step = time.monotonic(), 0
-    for epoch in range(settings.epochs):
-        order = rng.permutation(train_rows)
-        bar = Progress(per_epoch, f'epoch {epoch + 1}/{settings.epochs}',
-                       stream=None if show_progress else NullStream())
-        running = None
-        for k in range(per_epoch):
-            lr = learning_rate(step, total, settings.lr, settings.decay_from)
-            for group in optimiser.param_groups:
-                group['lr'] = lr
-            x, present, target, weight = (t.to(device) for t in make_batch(
-                groups, order[k * settings.batch_size:(k + 1) * settings.batch_size], rng,
-                settings))
-            loss = patch_loss(model(x, present), target, weight)
-            optimiser.zero_grad(set_to_none=True)
-            loss.backward()
-            optimiser.step()
-            step += 1
-            value = float(loss.detach())
-            running = value if running is None else 0.98 * running + 0.02 * value
-            bar.update(1, f'loss {running:.4f} lr {lr:.2e}')
-            if k + 1 in eval_at and len(val_rows):
-                summary = evaluate_groups(model, groups, val_rows, device)
-                score = selection_score(summary)
-                entry = {'epoch': epoch + 1, 'step': step, 'loss': round(running, 5),
-                         'score': round(score, 5), 'seconds': round(time.monotonic() - start, 1),
-                         'validation': summary}
-                result.history.append(entry)
-                if log is not None:
-                    log(f'step {step}: validation mean IoU {score:.4f} (navigable accuracy '
-                        f"{summary['all_cells']['navigable_accuracy']:.4f})")
-                if score > result.best['score']:
-                    result.best = entry
-                    result.state_dict = copy.deepcopy(
-                        {k2: v.detach().cpu() for k2, v in model.state_dict().items()})
-        bar.close()
+    start, step, evaluated = time.monotonic(), 0, 0
+    bar = Progress(1000, 'training (progress per mille)',
+                   stream=None if show_progress else NullStream())
+    running: float | None = None
+    order = np.zeros(0, dtype=np.int64)
+    progress = 0.0
+    while progress < 1.0:
+        k = step % per_epoch
+        if k == 0:
+            order = rng.permutation(train_rows)
+        lr = learning_rate(progress, settings.lr, settings.decay_from)
+        for group in optimiser.param_groups:
+            group['lr'] = lr
+        x, present, target, weight = (t.to(device) for t in make_batch(
+            groups, order[k * settings.batch_size:(k + 1) * settings.batch_size], rng, settings))
+        loss = patch_loss(model(x, present), target, weight)
+        optimiser.zero_grad(set_to_none=True)
+        loss.backward()
+        optimiser.step()
+        step += 1
+        value = float(loss.detach())
+        running = value if running is None else 0.98 * running + 0.02 * value
+        elapsed = time.monotonic() - start
+        progress = max(step / total, elapsed / budget_s if budget_s > 0 else 0.0)
+        bar.update(min(int(progress * 1000), 1000) - bar.done,
+                   f'step {step} epoch {step / per_epoch:.2f} loss {running:.4f} lr {lr:.2e}')
+        if len(val_rows) and progress >= (evaluated + 1) / settings.evaluations - 1e-9:
+            evaluated = int(progress * settings.evaluations + 1e-9)
+            entry = _evaluate(model, groups, val_rows, device, step, step / per_epoch, running,
+                              start)
+            result.history.append(entry)
+            if log is not None:
+                log(f"step {step}: validation mean IoU {entry['score']:.4f} (navigable accuracy "
+                    f"{entry['validation']['all_cells']['navigable_accuracy']:.4f})")
+            if entry['score'] > result.best['score']:
+                result.best = entry
+                result.state_dict = copy.deepcopy(
+                    {name: v.detach().cpu() for name, v in model.state_dict().items()})
+    bar.close()
     if not result.state_dict:  # no validation groups: keep the last state
         result.state_dict = {k: v.detach().cpu().clone() for k, v in model.state_dict().items()}
     result.seconds = time.monotonic() - start
     result.steps = step
     return result
+
+
+def _evaluate(model: LocalMapNet, groups: GroupSet, rows: np.ndarray, device: torch.device,
+              step: int, epoch: float, loss: float | None, start: float) -> dict[str, Any]:
+    summary = evaluate_groups(model, groups, rows, device)
+    return {'step': step, 'epoch': round(epoch, 3),
+            'loss': round(loss, 5) if loss is not None else None,
+            'score': round(selection_score(summary), 5),
+            'seconds': round(time.monotonic() - start, 1), 'validation': summary}
