@@ -1,8 +1,10 @@
 """orchestrate.py eval --workers 2 through real graphs: one node killed, one hung on purpose.
 
-oracle-random-explore on valid_unseen 0..5, two workers, a 60 s episode limit. As soon as worker
-0 has a result the test kills its exploration_node (SIGKILL); as soon as worker 1 has one it
-freezes its exploration_node (SIGSTOP), so that worker 1's next exploration never answers. The
+gt-nav (short episodes, so that a loaded host stays far inside the limit) on valid_unseen 0..5,
+two workers, a 90 s episode limit. As soon as worker 0 has a result the test kills its
+exploration_node (SIGKILL); as soon as worker 1 has one it freezes its exploration_node
+(SIGSTOP), so that worker 1's next exploration (policy none: an immediate answer from a live
+node) never answers. The
 run must still end with all six results: the episode that lost the node recorded with the
 node's name and log lines, the hung one as a timeout, both nodes started again (two records
 each in summary.json's resources), and no process left. Then --resume over a results file with
@@ -25,7 +27,7 @@ pytestmark = pytest.mark.graph
 
 EPISODES = 6
 SELECTION = ('--split', 'valid_unseen', '--episodes', str(EPISODES),
-             '--variant', 'oracle-random-explore')
+             '--variant', 'gt-nav')
 
 
 def _node_pid(out: Path, worker: int, node: str) -> int:
@@ -37,7 +39,7 @@ def _node_pid(out: Path, worker: int, node: str) -> int:
 def damaged_run(tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, list[int]]:
     tmp = tmp_path_factory.mktemp('eval_workers')
     out, log = tmp / 'out', tmp / 'eval.log'
-    process = orchestrate('eval', *SELECTION, '--workers', '2', '--episode-limit', '60',
+    process = orchestrate('eval', *SELECTION, '--workers', '2', '--episode-limit', '90',
                           '--out', out, '--run-root', tmp / 'runs', '--domain-id', domain(0),
                           log=log)
     hurt: dict[int, int] = {}
@@ -87,7 +89,7 @@ def test_the_hung_node_times_out_and_is_started_again(damaged_run) -> None:
     hung = [row for row in rows(out) if row.get('error', {}).get('kind') == 'timeout']
     assert len(hung) == 1 and hung[0]['worker'] == 1
     assert hung[0]['error']['node'] == 'exploration_node'
-    assert 'limit of 60 s' in hung[0]['error']['reason']
+    assert 'limit of 90 s' in hung[0]['error']['reason']
     assert 'exploration' in hung[0]['error']['reason']
     _assert_started_again(out, hung[0], frozen)
 
