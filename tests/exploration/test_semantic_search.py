@@ -163,3 +163,4 @@ def test_navigation_subgoals_from_a_reader() -> None:
                                    read)
     assert [(s.instruction, s.next_instruction, s.target, s.container) for s in subgoals] == [
         ('go left', 'pick up the apple', 'Apple', ''), ('go right', 'put', 'Apple', '')]
+

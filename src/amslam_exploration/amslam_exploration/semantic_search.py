@@ -262,15 +262,18 @@ class SemanticSearchPolicy(ExplorationPolicy):
     def status(self, sg: ExplorationSubgoal, obs: ExplorationObservation, pose: MapPose,
                free: np.ndarray | None) -> tuple[str, MapPose | None]:
         """``('found', None)``: the target (or the closed container the parser puts it in) is
-        on the map (large types) or sighted from close by; ``('approach', goal)``: sighted from
-        afar, ``goal`` is nearer along that line of sight; ``('search', None)``: not seen."""
+        where the planner will find it and can act on it: a large type on the map, a small one
+        sighted from right in front of what blocks the line of sight; ``('approach', goal)``:
+        sighted from afar, ``goal`` is nearer along the line of sight; ``('search', None)``: not
+        seen."""
         by_type = {map_type(t): p for t, p in obs.sightings.items()}
         for t in obs.sighted:
             by_type.setdefault(map_type(t), (-1, -1, -1))
         for name in (sg.target, sg.container if opens(sg.container) else ''):
             if not name:
                 continue
-            if is_large(name) and obs.semantic is not None:
+            large = is_large(name)
+            if large and obs.semantic is not None:
                 ch = MAP_CHANNELS.index(map_type(name))
                 if float(np.max(obs.semantic[ch])) >= MAP_CONFIDENCE:
                     return 'found', None
@@ -279,11 +282,16 @@ class SemanticSearchPolicy(ExplorationPolicy):
                 continue
             if seen_from[0] < 0 or free is None:
                 return 'found', None
+            key = (name, tuple(seen_from))
+            if key in self._approached:
+                return ('search', None) if large else ('found', None)
             goal = approach_goal(MapPose(*seen_from), free)
-            if goal is None or (pose.row, pose.col) == (goal.row, goal.col) or (
-                    name, tuple(seen_from)) in self._approached:
+            if goal is None or (pose.row, pose.col) == (goal.row, goal.col):
+                if large:
+                    self._approached.add(key)
+                    continue
                 return 'found', None
-            self._approaching = (name, tuple(seen_from))
+            self._approaching = key
             return 'approach', goal
         return 'search', None
 
