@@ -116,6 +116,11 @@ def test_a_far_sighting_is_approached_along_its_line_of_sight() -> None:
     assert approach_goal(MapPose(18, 18, 0), free) == MapPose(10, 18, 0)
     assert approach_goal(MapPose(10, 18, 0), free) is None  # blocked right ahead: close
     assert approach_goal(MapPose(13, 18, 0), free, close=3) is None
+    free[17, 18] = False  # the cell right ahead is not in the post-processed map, but passable
+    raw = free.copy()
+    raw[17, 18] = True
+    assert approach_goal(MapPose(18, 18, 0), free) is None
+    assert approach_goal(MapPose(18, 18, 0), free, raw) == MapPose(10, 18, 0)
 
 
 def test_search_stops_at_a_closed_container_and_after_its_step_cap() -> None:

@@ -332,6 +332,10 @@ class ExplorationNode(Node):
                             f'{result.steps} steps ({result.policy_steps} by the policy), '
                             f'coverage {result.coverage}')
         self.get_logger().info(response.message)
+        notes = getattr(policy, 'notes', None) or getattr(getattr(policy, 'search', None),
+                                                          'notes', None)
+        if notes:
+            self.get_logger().info('policy notes: ' + '; '.join(notes))
         if p.timing_log_every > 0:
             self.get_logger().info(f'timing {self.timer.report()}')
         return response

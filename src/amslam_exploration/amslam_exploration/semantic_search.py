@@ -38,7 +38,13 @@ import numpy as np
 
 from amslam_common.map_frame import MapPose, forward_vector, right_vector
 from amslam_common.objects import kind
-from amslam_common.vocabulary import LARGE_TYPES, MAP_CHANNELS, is_large, map_type
+from amslam_common.vocabulary import (
+    LARGE_TYPES,
+    MAP_CHANNELS,
+    NAVIGABLE_CHANNEL,
+    is_large,
+    map_type,
+)
 from amslam_planning.dijkstra import cost_to_go, plan_path
 from amslam_planning.errors import NoPathError
 
@@ -108,22 +114,27 @@ def view_cone(pose: MapPose, size: int, depth: int = VIEW_DEPTH) -> np.ndarray:
     return out
 
 
-def approach_goal(seen_from: MapPose, free: np.ndarray, close: int = APPROACH_CLOSE,
-                  reach: int = APPROACH_REACH) -> MapPose | None:
+def approach_goal(seen_from: MapPose, free: np.ndarray, passable: np.ndarray | None = None,
+                  close: int = APPROACH_CLOSE, reach: int = APPROACH_REACH) -> MapPose | None:
     """Where to stand to see a sighted object from closer: along the line of sight from the
-    sighting pose, the last free cell before something blocks (what the object lies on or in),
-    facing the same way. None when that is at most ``close`` cells from the sighting (it was
-    seen from close enough) or the line leaves the map."""
+    sighting pose, up to what blocks it (what the object lies on or in), the farthest cell the
+    agent can plan to (``free``), facing the same way. ``passable`` (default ``free``) says which
+    cells do not block the line (e.g. the raw navigable channel, whose post-processing drops
+    cells next to the agent). None when the line is blocked within ``close`` cells (seen from
+    close by) or no cell along it can be planned to."""
+    line = free if passable is None else (free | passable)
     fr, fc = forward_vector(seen_from.rot)
-    k = 0
-    while k < reach:
-        r, c = seen_from.row + (k + 1) * fr, seen_from.col + (k + 1) * fc
-        if not (0 <= r < free.shape[0] and 0 <= c < free.shape[1]) or not free[r, c]:
+    blocked_at, goal = 0, 0
+    while blocked_at < reach:
+        r, c = seen_from.row + (blocked_at + 1) * fr, seen_from.col + (blocked_at + 1) * fc
+        if not (0 <= r < free.shape[0] and 0 <= c < free.shape[1]) or not line[r, c]:
             break
-        k += 1
-    if k <= close:
+        blocked_at += 1
+        if free[r, c]:
+            goal = blocked_at
+    if blocked_at <= close or goal == 0:
         return None
-    return MapPose(seen_from.row + k * fr, seen_from.col + k * fc, seen_from.rot)
+    return MapPose(seen_from.row + goal * fr, seen_from.col + goal * fc, seen_from.rot)
 
 
 def _near(mask: np.ndarray, radius: int) -> np.ndarray:
@@ -285,12 +296,17 @@ class SemanticSearchPolicy(ExplorationPolicy):
             key = (name, tuple(seen_from))
             if key in self._approached:
                 return ('search', None) if large else ('found', None)
-            goal = approach_goal(MapPose(*seen_from), free)
+            passable = (obs.semantic[NAVIGABLE_CHANNEL] > MAP_CONFIDENCE
+                        if obs.semantic is not None else None)
+            goal = approach_goal(MapPose(*seen_from), free, passable)
             if goal is None or (pose.row, pose.col) == (goal.row, goal.col):
                 if large:
                     self._approached.add(key)
                     continue
                 return 'found', None
+            if self._approaching != key:
+                self.notes.append(f'subgoal {self.index}: {name} seen from {tuple(seen_from)}, '
+                                  f'walking up to {tuple(goal)}')
             self._approaching = key
             return 'approach', goal
         return 'search', None
