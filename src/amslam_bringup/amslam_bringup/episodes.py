@@ -12,6 +12,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+from amslam_bringup.episode_progress import EpisodeProgressLine
 from amslam_bringup.graph import amslam_graph
 from amslam_bringup.graph_run import run_graph
 from amslam_bringup.launcher import GraphError, GraphLauncher
@@ -48,6 +49,8 @@ def add_episode_parser(sub: Any, common: CommonArgs) -> None:
     parser.add_argument('--json', type=Path, default=None, help='write the result here')
     parser.add_argument('--record-dir', type=Path, default=None,
                         help='save the frames and a picture of the map (PNG) here')
+    parser.add_argument('--quiet', action='store_true',
+                        help='no progress line while the episode runs (only the result line)')
     parser.set_defaults(handler=run_episode_command)
 
 
@@ -76,6 +79,7 @@ class GraphClient:
     """
 
     deadline: Deadline | None = None
+    progress: EpisodeProgressLine | None = None
 
     def __init__(self, probe: Any, launcher: GraphLauncher) -> None:
         from rclpy.executors import SingleThreadedExecutor
@@ -97,6 +101,29 @@ class GraphClient:
         self.known: dict[str, Any] = {}
         self.wait_services()
 
+    def watch(self, progress: EpisodeProgressLine) -> None:
+        """Feed ``progress`` from the agent states and the execution phase's current subgoal
+        while an episode runs (the probe spins during every service call)."""
+        from amslam_common.qos import LATCHED_QOS, STEP_QOS
+        from amslam_msgs.msg import AgentState, Subgoal
+
+        self.progress = progress
+        self.probe.create_subscription(
+            AgentState, '/amslam/agent_state',
+            lambda m: progress.state(m.step_count, m.failure_count), STEP_QOS)
+        self.probe.create_subscription(
+            Subgoal, '/amslam/execution/subgoal',
+            lambda m: progress.subgoal(m.index, m.type, m.target), LATCHED_QOS)
+
+    def _while_waiting(self) -> None:
+        self.launcher.check()
+        if self.progress is not None:
+            self.progress.draw()
+
+    def _phase(self, name: str) -> None:
+        if self.progress is not None:
+            self.progress.phase(name)
+
     def wait_services(self, timeout_s: float = 30.0) -> None:
         """Wait until every service the orchestrator calls has a server (after a restart)."""
         for client in (self.mapping_reset, self.reset, self.explore, self.execute, self.evaluate):
@@ -114,7 +141,7 @@ class GraphClient:
             wait_s = timeout_s if self.deadline is None \
                 else self.deadline.budget(timeout_s, phase, name)
             try:
-                return call(self.executor, client, request, wait_s, self.launcher.check)
+                return call(self.executor, client, request, wait_s, self._while_waiting)
             except ServiceTimeoutError as error:
                 if self.deadline is not None and self.deadline.expired():
                     raise EpisodeTimeoutError(self.deadline.limit_s, phase, name) from error
@@ -133,6 +160,7 @@ class GraphClient:
         phases = PhaseClock()
         try:
             with phases('reset'):
+                self._phase('reset')
                 reply = self._call(self.mapping_reset, self._types['Trigger'].Request(), 15.0,
                                    attempts=3, phase='reset')
                 if not reply.success:
@@ -144,13 +172,18 @@ class GraphClient:
                 raise EpisodeInputError(reset.message)
             task = reset.task
             self.known.update(_task_fields(task))
+            if self.progress is not None:
+                self.progress.subgoals_total = len(task.instructions)
             with phases('exploration'):
+                self._phase('exploration')
                 explored = self._call(self.explore, self._types['Explore'].Request(task=task),
                                       PHASE_TIMEOUT_S, phase='exploration')
             with phases('execution'):
+                self._phase('execution')
                 executed = self._call(self.execute, self._types['Execute'].Request(task=task),
                                       PHASE_TIMEOUT_S, phase='execution')
             with phases('evaluation'):
+                self._phase('evaluation')
                 judged = self._call(self.evaluate, self._types['Evaluate'].Request(), 30.0,
                                     attempts=2, phase='evaluation')
         finally:
@@ -256,6 +289,10 @@ def run_episode_command(args: argparse.Namespace) -> int:
 
     def body(probe: Any, launcher: GraphLauncher) -> int:
         client = GraphClient(probe, launcher)
+        progress = None
+        if not args.quiet:
+            progress = EpisodeProgressLine(f'{args.split}/{args.index}')
+            client.watch(progress)
         recorder = None
         if args.record_dir is not None:
             from amslam_bringup.recorder import EpisodeRecorder
@@ -266,6 +303,9 @@ def run_episode_command(args: argparse.Namespace) -> int:
         except EpisodeInputError as error:
             log(f'error: {error}')
             return 2
+        finally:
+            if progress is not None:
+                progress.close()
         if recorder is not None:
             recorder.finish(client.executor, result)
         print(format_episode_line(result), flush=True)

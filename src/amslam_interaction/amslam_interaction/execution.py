@@ -147,6 +147,9 @@ class Robot(ABC):
     def state(self) -> RobotState:
         """The current state."""
 
+    def begin_subgoal(self, subgoal: Subgoal) -> None:  # noqa: B027 - optional hook
+        """The phase starts working on ``subgoal`` (the node tells the graph, for viewers)."""
+
     @abstractmethod
     def step(self, action: str, mask: np.ndarray | None = None) -> StepOutcome:
         """Execute one action (interactions with a ``bool [H, W]`` mask)."""
@@ -282,6 +285,7 @@ class ExecutionPhase:
         for sg in subgoals:
             self._notes = []
             sg = self._with_names(sg)
+            self.robot.begin_subgoal(sg)
             start_steps = self.robot.state().step_count
             try:
                 ok = self._navigate(sg) if sg.is_navigation else self._interact(sg)

@@ -14,6 +14,9 @@ Per agent step: one ``/sim/step`` call; per plan, one ``/amslam/plan_to_object``
 planner waits for the map of ``map_stamp``); during the horizon search and before each
 interaction, one ``/sim/gt/object_mask`` call per object type (the planned instance preferred).
 
+Publishes the subgoal it works on, latched, on ``/amslam/execution/subgoal`` (the
+orchestrator's progress line, viewers).
+
 Parameters: :class:`ExecutionParameters`. ``subgoal_source``, ``interaction_policy`` and
 ``mask_source`` name entries of the registries in :mod:`amslam_interaction.parts`; the node
 creates service clients only for what the chosen parts (and ``navigation``) call, so a learned
@@ -40,7 +43,7 @@ from amslam_common.conversions import ImageFormatError, from_image_msg, to_image
 from amslam_common.episode_start import EpisodeStart, NoEpisodeStartError
 from amslam_common.map_frame import MapPose, WorldPose
 from amslam_common.params import declare_parameters, param
-from amslam_common.qos import STEP_QOS
+from amslam_common.qos import LATCHED_QOS, STEP_QOS
 from amslam_common.services import service_handler, topic_handler
 from amslam_common.spin import spin_node
 from amslam_common.stamps import header_ns
@@ -73,6 +76,7 @@ from amslam_interaction.parts import (
 )
 from amslam_interaction.subgoal_source import SubgoalSourceError
 from amslam_msgs.msg import AgentState
+from amslam_msgs.msg import Subgoal as SubgoalMsg
 from amslam_msgs.msg import Waypoint as WaypointMsg
 from amslam_msgs.srv import (
     Execute,
@@ -86,6 +90,7 @@ from amslam_msgs.srv import (
 )
 
 SERVICE = '/amslam/execution/run'
+SUBGOAL_TOPIC = '/amslam/execution/subgoal'
 DISCOVERY_S = 2.0
 SIM_STEP = '/sim/step'
 PLAN_TO_OBJECT = '/amslam/plan_to_object'
@@ -198,6 +203,13 @@ class NodeRobot(Robot):
         self._key = header_ns(first)
         self._stamp = first.header.stamp
 
+    def begin_subgoal(self, subgoal: Any) -> None:
+        self.node.pub_subgoal.publish(SubgoalMsg(
+            index=int(subgoal.index), type=subgoal.type, target=subgoal.target,
+            container=subgoal.container, receptacle=subgoal.receptacle,
+            object_ids=list(subgoal.object_ids), instruction=subgoal.instruction,
+            source=subgoal.source))
+
     def state(self) -> RobotState:
         return self._state
 
@@ -279,6 +291,7 @@ class ExecutionNode(Node):
         self.calls = ServiceCaller(self, p.service_timeout_s, p.services())
         self.masks = MASK_SOURCES.create(p.mask_source, self)
         self.policy = INTERACTION_POLICIES.create(p.interaction_policy, self)
+        self.pub_subgoal = self.create_publisher(SubgoalMsg, SUBGOAL_TOPIC, LATCHED_QOS)
         self.create_service(Execute, SERVICE, self._on_execute,
                             callback_group=MutuallyExclusiveCallbackGroup())
         self.get_logger().info(
