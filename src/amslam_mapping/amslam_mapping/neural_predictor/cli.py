@@ -3,7 +3,7 @@
     train [--data data/perception] [--out CHECKPOINT.pt] [--device cpu|cuda] [--threads 1]
           [--cache data/neural_slam_cache] [--shards N] [--set key=value ...]
     eval  [--checkpoint PATH] [--data data/perception] [--split alfred_dev_unseen]
-          [--tasks 8] [--stride S] [--max-steps 500] [--drivers oracle[,neural]]
+          [--tasks 8] [--stride 95] [--max-steps 500] [--drivers oracle[,neural]]
           [--no-map] [--no-patch] [--fixed-sample] [--device cpu|cuda]
 
 ``train`` reads alfred_train's pose groups, holds out the validation floor plans
@@ -69,12 +69,16 @@ def apply_overrides(settings: TrainSettings, config: ModelConfig, items: Sequenc
     model: dict[str, Any] = {}
     train_keys = {f.name for f in fields(TrainSettings)}
     model_keys = {f.name for f in fields(ModelConfig)}
+    tuples = {f.name for f in fields(ModelConfig) if isinstance(f.default, tuple)}
     for item in items:
         key, sep, text = item.partition('=')
         if not sep:
             raise ValueError(f'--set expects key=value, got {item!r}')
         if key.startswith('model.') and key[6:] in model_keys:
-            model[key[6:]] = parse_value(text)
+            value = parse_value(text)
+            if key[6:] in tuples and not isinstance(value, tuple):  # '' -> (), 5 -> (5,)
+                value = (value,) if text else ()
+            model[key[6:]] = value
         elif key in train_keys:
             train[key] = parse_value(text)
         else:
@@ -207,7 +211,7 @@ def parser() -> argparse.ArgumentParser:
     e.add_argument('--checkpoint', default='', help="'' = the shipped checkpoint")
     e.add_argument('--split', default=EVAL_SPLIT)
     e.add_argument('--tasks', type=int, default=8, help='explorations for the map metrics')
-    e.add_argument('--stride', type=int, default=15, help='task index stride over the split')
+    e.add_argument('--stride', type=int, default=95, help='task index stride over the split')
     e.add_argument('--max-steps', type=int, default=500, help='exploration budget per task')
     e.add_argument('--no-map', action='store_true', help='patch metrics only')
     e.add_argument('--no-patch', action='store_true', help='map metrics only')

@@ -66,6 +66,13 @@ def patch_metrics(model: Any, split_dir: Path, cache: Path | None,
         bar.update(len(rows))
     bar.close()
     out = metrics.summary()
+    prior = PatchMetrics()  # the best constant patch: each cell's majority over this very set
+    constant = (groups.patch.mean(axis=0, dtype=np.float64) > 0.5).astype(np.float32)
+    prior.add(np.broadcast_to(constant, groups.patch.shape), groups.patch, groups.seen)
+    summary = prior.summary()
+    out['constant_baseline'] = {c: {k: summary[c][k] for k in (
+        'mean_iou_large', 'navigable_iou', 'navigable_accuracy')} for c in ('all_cells',
+                                                                           'seen_cells')}
     out['split'] = split_dir.name
     out['shards'] = len(paths)
     out['floor_plans'] = sorted(groups.floor_plans)

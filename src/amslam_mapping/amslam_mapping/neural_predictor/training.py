@@ -40,7 +40,7 @@ from .model import LocalMapNet
 class TrainSettings:
     """What a training run depends on (saved in the sidecar)."""
 
-    epochs: int = 1
+    epochs: int = 6
     batch_size: int = 32
     lr: float = 1e-3
     decay_from: float = 0.5
