@@ -45,7 +45,8 @@ def frames(count: int) -> list[np.ndarray]:
 
 def _stats(values: list[float]) -> dict[str, float]:
     a = np.asarray(values) * 1000.0
-    return {'p50_ms': round(float(np.percentile(a, 50)), 3),
+    return {'p10_ms': round(float(np.percentile(a, 10)), 3),
+            'p50_ms': round(float(np.percentile(a, 50)), 3),
             'p90_ms': round(float(np.percentile(a, 90)), 3), 'mean_ms': round(float(a.mean()), 3)}
 
 

@@ -2,6 +2,7 @@
 
     train  [--dataset data/perception/alfred_train] [--out CHECKPOINT.pt] [--device cpu|cuda]
            [--threads 1] [--steps N] [--max-minutes M] [--batch B] [--every K] [--seed S]
+           [--init CHECKPOINT.pt]
     eval   [--checkpoint PATH] [--dataset data/perception/alfred_dev_unseen] [--every K]
            [--plot PNG] [--json FILE]
     sample [--dataset data/perception/alfred_dev_unseen] --frames N --out FILE.npz
@@ -67,7 +68,14 @@ def cmd_train(args: argparse.Namespace, argv: list[str] | None) -> int:
     load_s = time.monotonic() - started
     print(f'{len(frames)} training frames, {len(validation)} validation frames '
           f'({load_s:.0f} s)', file=sys.stderr)
-    result = train(frames, validation, settings, args.device, stream=out)
+    init = None
+    if args.init:
+        start_from = Segmenter.load(args.init).net
+        if start_from.config.widths != settings.widths:
+            raise SystemExit(f'--init {args.init}: widths {start_from.config.widths}, not '
+                             f'{settings.widths}')
+        init = start_from.state_dict()
+    result = train(frames, validation, settings, args.device, stream=out, init=init)
     total_s = time.monotonic() - started
     summary = {k: v for k, v in result.validation.items() if k != 'per_type'}
     sidecar: dict[str, Any] = {
@@ -76,7 +84,7 @@ def cmd_train(args: argparse.Namespace, argv: list[str] | None) -> int:
                  'training_frames': len(frames), 'validation_frames': len(validation),
                  'every': args.every, 'validation_every': args.validation_every,
                  'validation_floor_plans': sorted(seg_data.VALIDATION_FLOOR_PLANS)},
-        'seed': args.seed, 'settings': settings.to_dict(),
+        'seed': args.seed, 'settings': settings.to_dict(), 'init': args.init or None,
         'model': {**result.net.config.to_dict(), 'parameters': result.net.n_parameters()},
         'training': {'steps': result.steps, 'images': result.images,
                      'history': result.history},
@@ -166,6 +174,8 @@ def _parser() -> argparse.ArgumentParser:
     t.add_argument('--validation-every', type=int, default=2)
     t.add_argument('--limit-shards', type=int, default=None)
     t.add_argument('--seed', type=int, default=0)
+    t.add_argument('--init', default='', help='start from the weights of this checkpoint '
+                   "(a warm start; '': random)")
     e = sub.add_parser('eval', help='metrics on held-out frames (alfred_dev_unseen)')
     e.add_argument('--checkpoint', default='', help="'' (default): the shipped checkpoint")
     e.add_argument('--dataset', type=Path, default=DEV_DATASET)

@@ -152,15 +152,20 @@ def calibrate(segmenter: Segmenter, frames: Frames, stream: TextSink | None = No
 
 
 def train(train_frames: Frames, validation: Frames, settings: TrainSettings,
-          device: str = 'cpu', stream: TextSink | None = None) -> TrainResult:
+          device: str = 'cpu', stream: TextSink | None = None,
+          init: dict[str, torch.Tensor] | None = None) -> TrainResult:
     """Train a segmenter on ``train_frames``, choose among checkpoints on ``validation`` (held-out
-    train floor plans, with ids) and calibrate its confidences there."""
+    train floor plans, with ids) and calibrate its confidences there. ``init``: the weights to
+    start from (a warm start from an earlier checkpoint of the same sizes), else random."""
     torch.manual_seed(settings.seed)
     rng = np.random.default_rng(settings.seed)
     generator = torch.Generator().manual_seed(settings.seed)
     dev = torch.device(device)
     size = int(train_frames.rgb.shape[1])
-    net = SegmenterNet(SegmenterConfig(N_CLASSES, settings.widths, size)).to(dev)
+    net = SegmenterNet(SegmenterConfig(N_CLASSES, settings.widths, size))
+    if init is not None:
+        net.load_state_dict(init)
+    net = net.to(dev)
     if dev.type == 'cpu':
         net = net.memory_format(True)
     weights = torch.from_numpy(class_weights(train_frames.targets, settings.class_weight_power,

@@ -1,0 +1,62 @@
+"""The shipped segmenter checkpoint: its sidecar, its size, and its metrics on a small fixed
+sample of alfred_dev_unseen frames committed beside this test (``segmenter_dev_sample.npz``:
+frames of held-out floor plans, written by ``python -m amslam_mapping.segmenter sample``)."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pytest
+
+from amslam_mapping.segmenter.data import Frames
+from amslam_mapping.segmenter.evaluation import evaluate
+from amslam_mapping.segmenter.inference import SHIPPED_CHECKPOINT, Segmenter
+
+SAMPLE = Path(__file__).parent / 'data' / 'segmenter_dev_sample.npz'
+# Measured on the sample with the shipped checkpoint: mIoU 0.047, AP50 large 0.034, small 0.000
+# (docs/segmenter.md), less a margin for floating-point differences between machines. The
+# colour-only baseline's mIoU on alfred_dev_unseen is 0.017.
+FLOORS = {'miou': 0.035, 'ap50_large': 0.02, 'ap50_small': 0.0}
+COLOUR_BASELINE_MIOU = 0.017
+
+
+@pytest.fixture(scope='module')
+def report() -> dict[str, Any]:
+    with np.load(SAMPLE) as data:
+        frames = Frames(data['rgb'], data['targets'], data['ids'],
+                        [str(p) for p in data['floor_plans']])
+    return evaluate(Segmenter.load(), frames).report()
+
+
+def test_the_checkpoint_is_shipped_with_its_sidecar() -> None:
+    assert SHIPPED_CHECKPOINT.is_file()
+    assert SHIPPED_CHECKPOINT.stat().st_size <= 20 * 2 ** 20
+    sidecar = json.loads(SHIPPED_CHECKPOINT.with_suffix('.json').read_text())
+    for key in ('command', 'data', 'seed', 'metrics', 'time'):
+        assert key in sidecar, key
+    assert sidecar['data']['config']['split'] == 'alfred_train'
+    assert sidecar['data']['shards'] > 0
+
+
+def test_the_sample_is_small_and_held_out() -> None:
+    assert SAMPLE.stat().st_size <= 2 ** 20
+    with np.load(SAMPLE) as data:
+        plans = set(str(p) for p in data['floor_plans'])
+    assert plans <= {'FloorPlan7', 'FloorPlan201', 'FloorPlan309', 'FloorPlan408'}
+
+
+def test_metrics_on_the_fixed_dev_sample(report: dict[str, Any]) -> None:
+    for key, floor in FLOORS.items():
+        assert report[key] is not None and report[key] >= floor, (key, report[key])
+    assert report['miou'] > COLOUR_BASELINE_MIOU
+    assert report['per_type']['CounterTop']['iou'] > 0.2  # the large surfaces are found
+
+
+def test_confidences_are_probabilities(report: dict[str, Any]) -> None:
+    cal = report['calibration']
+    assert cal['predictions'] > 0
+    assert all(0.0 <= b['low'] < b['high'] <= 1.0 for b in cal['bins'])
+    assert 0.0 <= cal['ece'] <= 0.25
