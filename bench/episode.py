@@ -88,7 +88,8 @@ def main() -> int:
             })
         return 0
 
-    code = run_graph(args, amslam_graph(chosen.overrides, with_parser=False), body)
+    code = run_graph(args, amslam_graph(chosen.overrides, with_parser=False, preload_alfred=False),
+                     body)
     if code != 0:
         return code
     steps = sum(e['steps'] for e in report['episodes'])

@@ -314,5 +314,6 @@ def run_episode_command(args: argparse.Namespace) -> int:
             args.json.write_text(json.dumps(result, indent=2) + '\n')
         return 0
 
-    specs = amslam_graph(chosen.overrides, with_parser=args.subgoals != 'oracle')
+    specs = amslam_graph(chosen.overrides, with_parser=args.subgoals != 'oracle',
+                         preload_alfred=False)
     return run_graph(args, specs, body)

@@ -9,13 +9,20 @@ from amslam_bringup.launcher import NodeSpec, ParameterValue
 Overrides = Mapping[str, Mapping[str, ParameterValue]]
 
 
-def amslam_graph(overrides: Overrides | None = None, with_parser: bool = True) -> list[NodeSpec]:
+def amslam_graph(overrides: Overrides | None = None, with_parser: bool = True,
+                 preload_alfred: bool = True) -> list[NodeSpec]:
     """The graph; ``overrides`` maps a node name to extra ROS parameters. ``with_parser=False``
-    leaves out parser_node (variants whose subgoals come from the oracle do not call it)."""
+    leaves out parser_node (variants whose subgoals come from the oracle do not call it).
+    ``preload_alfred=False``: sim_node does not read the ALFRED data in the background at start
+    (episode and eval graphs reset to their first task at once: a background read would only
+    compete with a procedural split's episode)."""
     overrides = overrides or {}
 
     def params(name: str) -> dict[str, ParameterValue]:
-        return dict(overrides.get(name, {}))
+        chosen = dict(overrides.get(name, {}))
+        if name == 'sim_node' and not preload_alfred:
+            chosen.setdefault('preload_alfred', False)
+        return chosen
 
     specs = [
         NodeSpec('sim_node', 'amslam_sim', 'sim_node', params('sim_node'),

@@ -215,5 +215,6 @@ def run_worker_command(args: argparse.Namespace) -> int:
     def body(probe: Any, launcher: GraphLauncher) -> int:
         return Worker(probe, launcher, chosen, args, channel).serve(sys.stdin)
 
-    specs = amslam_graph(chosen.overrides, with_parser=args.subgoals != 'oracle')
+    specs = amslam_graph(chosen.overrides, with_parser=args.subgoals != 'oracle',
+                         preload_alfred=False)
     return run_graph(args, specs, body)
