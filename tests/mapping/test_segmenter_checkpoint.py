@@ -38,7 +38,7 @@ def test_the_checkpoint_is_shipped_with_its_sidecar() -> None:
     for key in ('command', 'data', 'seed', 'metrics', 'time'):
         assert key in sidecar, key
     assert sidecar['data']['config']['split'] == 'alfred_train'
-    assert sidecar['data']['shards'] > 0
+    assert sidecar['data']['shards']
 
 
 def test_the_sample_is_small_and_held_out() -> None:
