@@ -21,6 +21,7 @@ from amslam_exploration.semantic_search import (
 from amslam_exploration.subgoals import InstructionReading, navigation_subgoals
 from tests.exploration.test_phase import GridWorld
 
+CLOSE = {'Apple': 400.0}  # a sighting within 1 cell
 PRIOR = LocationPrior({'on': {'Apple': {'CounterTop': 30, 'Fridge': 10, 'Sofa': 0}},
                        'near': {'Fridge': {'CounterTop': 8}},
                        'instances': {'CounterTop': 20, 'Fridge': 10, 'Sofa': 5}})
@@ -62,10 +63,12 @@ class SeeingWorld(GridWorld):
         room &= ~counter
         sem[NAVIGABLE_CHANNEL] = (room & self.seen).astype(np.float32)
         sem[MAP_CHANNELS.index('CounterTop')] = (counter & self.seen).astype(np.float32)
-        near = max(abs(r - self.apple[0]), abs(c - self.apple[1])) <= 3
-        if near and 'Apple' not in self.sighted:
+        d = max(abs(r - self.apple[0]), abs(c - self.apple[1]))
+        area = 1000 // (1 + d)  # the store keeps the largest mask: the nearest view
+        if d <= 3 and area > self.best_area:
             self.sighted = self.sighted | {'Apple'}
-            self.sighting = tuple(agent.pose)
+            self.sighting = (*agent.pose, area)
+            self.best_area = area
         ego = np.zeros((GRID_SIZE, GRID_SIZE), np.float32)
         return StepMaps(room & self.seen, ego, sem,
                         {'Apple': self.sighting} if 'Apple' in self.sighted else {})
@@ -73,6 +76,7 @@ class SeeingWorld(GridWorld):
 
 def run(policy, world, subgoals):  # type: ignore[no-untyped-def]
     world.sighted = frozenset()
+    world.best_area = 0
     driver = ExplorationDriver(policy)
     return driver, ExplorationPhase(driver, world).run(ExplorationTask('g', subgoals))
 
@@ -92,11 +96,11 @@ def test_opens_and_view_cone() -> None:
 
 def test_search_finds_the_apple_and_stops() -> None:
     world = SeeingWorld()
-    policy = SemanticSearchPolicy(PRIOR, max_steps=60)
+    policy = SemanticSearchPolicy(PRIOR, max_steps=60, close_areas=CLOSE)
     _, result = run(policy, world, (ExplorationSubgoal('go to the counter', None, 'Apple',
                                                        'CounterTop'),))
     assert result.stop_reason == 'stop'
-    assert 'Apple' in world.sighted
+    assert 'Apple' in world.sighted and world.best_area >= CLOSE['Apple']  # walked up to it
     assert policy.notes[-1].endswith('found')
     assert result.policy_steps < 60
 
@@ -104,7 +108,7 @@ def test_search_finds_the_apple_and_stops() -> None:
 def test_search_stops_at_once_when_the_target_is_in_sight_from_close_by() -> None:
     world = SeeingWorld(apple=(10, 22))  # on the counter, right ahead of the start
     world.agent = AgentView(MapPose(11, 22, 0), 30, 0)
-    _, result = run(SemanticSearchPolicy(PRIOR), world,
+    _, result = run(SemanticSearchPolicy(PRIOR, close_areas=CLOSE), world,
                     (ExplorationSubgoal('x', None, 'Apple', ''),) * 2)
     assert result.stop_reason == 'stop' and result.policy_steps == 0
 
@@ -153,7 +157,8 @@ class StopAtOnce:
 def test_combination_hands_over_to_the_search_after_an_early_stop() -> None:
     world = SeeingWorld()
     transformer = StopAtOnce()
-    policy = MultimodalSearchPolicy(transformer, SemanticSearchPolicy(PRIOR, max_steps=60))  # type: ignore[arg-type]
+    policy = MultimodalSearchPolicy(transformer, SemanticSearchPolicy(PRIOR, max_steps=60,
+                                                                      close_areas=CLOSE))  # type: ignore[arg-type]
     _, result = run(policy, world, (ExplorationSubgoal('x', None, 'Apple', 'CounterTop'),))
     assert transformer.calls == 1 and policy.handovers == 1
     assert 'Apple' in world.sighted and result.stop_reason == 'stop'

@@ -180,7 +180,7 @@ class TopicWorld(ExplorationWorld):
         semantic = semantic_map_from_msg(map_msg)
         with self.cv:
             objects = self.objects_msg
-        sightings = {o.object_type: (int(o.row), int(o.col), int(o.rotation))
+        sightings = {o.object_type: (int(o.row), int(o.col), int(o.rotation), int(o.mask_area))
                      for o in (objects.observations if objects else ())}
         return StepMaps(semantic.navigable(), explored.egocentric(agent.pose),
                         semantic.confidences, sightings)

@@ -57,12 +57,12 @@ class StepMaps:
     """The maps of one step: ``navigable`` bool [G, G] (map frame), the egocentric explored
     area float32 [G, G] at the agent's pose, the semantic map's confidences float32 [C, G, G]
     (when the world has them) and the small-object store's best sightings (type -> the map pose
-    ``(row, col, rot)`` it was seen from)."""
+    ``(row, col, rot)`` it was seen from and its mask area in pixels)."""
 
     navigable: np.ndarray
     explored_egocentric: np.ndarray
     semantic: np.ndarray | None = None
-    sightings: dict[str, tuple[int, int, int]] = field(default_factory=dict)
+    sightings: dict[str, tuple[int, int, int, int]] = field(default_factory=dict)
 
 
 class ExplorationWorld(ABC):

@@ -62,8 +62,8 @@ class ExplorationObservation:
         semantic: the semantic map's confidences ``float32 [C, G, G]`` (channels
             ``amslam_common.vocabulary.MAP_CHANNELS``, map frame), when available.
         sighted: the object types the small-object store has a confident sighting of.
-        sightings: per sighted type, the map pose ``(row, col, rot)`` of its best sighting
-            (the one the planner navigates to).
+        sightings: per sighted type, its best sighting (the one the planner navigates to):
+            the map pose ``(row, col, rot)`` it was taken from and its mask area (pixels).
     """
 
     map_pose: MapPose
@@ -77,7 +77,7 @@ class ExplorationObservation:
     step: int = 0
     semantic: np.ndarray | None = None
     sighted: frozenset[str] = frozenset()
-    sightings: dict[str, tuple[int, int, int]] = field(default_factory=dict)
+    sightings: dict[str, tuple[int, int, int, int]] = field(default_factory=dict)
 
 
 class ExplorationPolicy(ABC):

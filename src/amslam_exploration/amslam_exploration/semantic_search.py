@@ -51,6 +51,7 @@ from amslam_planning.errors import NoPathError
 from .policy import ExplorationObservation, ExplorationPolicy, ExplorationSubgoal, ExplorationTask
 
 DEFAULT_PRIOR = Path(__file__).resolve().parent / 'checkpoints' / 'location_prior.json'
+DEFAULT_CLOSE_AREAS = DEFAULT_PRIOR.parent / 'close_areas.json'
 MAP_CONFIDENCE = 0.5
 APPROACH_CLOSE = 0
 """A sighting with something blocking within this many cells ahead counts as taken from close
@@ -168,6 +169,7 @@ class SemanticSearchPolicy(ExplorationPolicy):
 
     Args:
         prior: the location prior.
+        close_areas: per type (and ``'*'`` for any), the mask area of a close sighting.
         max_steps: policy steps per navigation subgoal before a forced Stop.
         gain: weight of the prior against plain new ground.
         cost_scale: path cost (actions) that halves a frontier's value.
@@ -177,8 +179,10 @@ class SemanticSearchPolicy(ExplorationPolicy):
     uses_subgoals = True
 
     def __init__(self, prior: LocationPrior, max_steps: int = 40, gain: float = 4.0,
-                 cost_scale: float = 8.0, initial_rotations: int = 4) -> None:
+                 cost_scale: float = 8.0, initial_rotations: int = 4,
+                 close_areas: dict[str, float] | None = None) -> None:
         self.prior = prior
+        self.close_areas = close_areas or {}
         self.max_steps = max_steps
         self.gain = gain
         self.cost_scale = cost_scale
@@ -274,12 +278,12 @@ class SemanticSearchPolicy(ExplorationPolicy):
                free: np.ndarray | None) -> tuple[str, MapPose | None]:
         """``('found', None)``: the target (or the closed container the parser puts it in) is
         where the planner will find it and can act on it: a large type on the map, a small one
-        sighted from right in front of what blocks the line of sight; ``('approach', goal)``:
-        sighted from afar, ``goal`` is nearer along the line of sight; ``('search', None)``: not
-        seen."""
+        sighted with a mask as large as the experts see it from within reach
+        (:meth:`close_area`); ``('approach', goal)``: sighted, smaller, ``goal`` is nearer along
+        the line of sight; ``('search', None)``: not seen, or walked up to already."""
         by_type = {map_type(t): p for t, p in obs.sightings.items()}
         for t in obs.sighted:
-            by_type.setdefault(map_type(t), (-1, -1, -1))
+            by_type.setdefault(map_type(t), (-1, -1, -1, 0))
         for name in (sg.target, sg.container if opens(sg.container) else ''):
             if not name:
                 continue
@@ -288,28 +292,34 @@ class SemanticSearchPolicy(ExplorationPolicy):
                 ch = MAP_CHANNELS.index(map_type(name))
                 if float(np.max(obs.semantic[ch])) >= MAP_CONFIDENCE:
                     return 'found', None
-            seen_from = by_type.get(map_type(name))
-            if seen_from is None:
+            sighting = by_type.get(map_type(name))
+            if sighting is None:
                 continue
-            if seen_from[0] < 0 or free is None:
+            if sighting[0] < 0 or free is None:
+                return 'found', None
+            seen_from, area = MapPose(*sighting[:3]), sighting[3]
+            if not large and area >= self.close_area(name):
                 return 'found', None
             key = (name, tuple(seen_from))
             if key in self._approached:
-                return ('search', None) if large else ('found', None)
+                return 'search', None
             passable = (obs.semantic[NAVIGABLE_CHANNEL] > MAP_CONFIDENCE
                         if obs.semantic is not None else None)
-            goal = approach_goal(MapPose(*seen_from), free, passable)
+            goal = approach_goal(seen_from, free, passable)
             if goal is None or (pose.row, pose.col) == (goal.row, goal.col):
-                if large:
-                    self._approached.add(key)
-                    continue
-                return 'found', None
+                self._approached.add(key)  # walked up to it: look elsewhere for a closer view
+                continue
             if self._approaching != key:
                 self.notes.append(f'subgoal {self.index}: {name} seen from {tuple(seen_from)}, '
                                   f'walking up to {tuple(goal)}')
             self._approaching = key
             return 'approach', goal
         return 'search', None
+
+    def close_area(self, object_type: str) -> float:
+        """Mask area (pixels of the 300 x 300 camera) from which a sighting counts as close: the
+        first quartile of the type's masks at the experts' interactions (else of all types)."""
+        return self.close_areas.get(object_type, self.close_areas.get('*', 0.0))
 
     def _approach(self, pose: MapPose, free: np.ndarray, goal: MapPose) -> str | None:
         try:
@@ -373,12 +383,28 @@ class SemanticSearchPolicy(ExplorationPolicy):
             self.seen |= view_cone(MapPose(pose.row, pose.col, rot), size)
 
 
+def load_close_areas(path: str | Path | None = None) -> dict[str, float]:
+    """``type -> first quartile`` of :mod:`~amslam_exploration.learning.close_areas`'s table,
+    ``'*'`` the median over the types."""
+    p = Path(path) if path else DEFAULT_CLOSE_AREAS
+    if not p.exists():
+        return {}
+    types = json.loads(p.read_text())['types']
+    out = {t: float(v['p25']) for t, v in types.items()}
+    if out:
+        out['*'] = float(np.median(list(out.values())))
+    return out
+
+
 @lru_cache(maxsize=2)
-def _load_prior(path: str) -> LocationPrior:
-    return LocationPrior.load(path or None)
+def _load(path: str) -> tuple[LocationPrior, dict[str, float]]:
+    prior = LocationPrior.load(path or None)
+    areas = Path(path).parent / DEFAULT_CLOSE_AREAS.name if path else DEFAULT_CLOSE_AREAS
+    return prior, load_close_areas(areas)
 
 
 def from_parameters(settings: Any) -> ExplorationPolicy:
-    """The registered ``semantic-search`` policy from exploration_node's parameters."""
-    return SemanticSearchPolicy(_load_prior(str(settings.location_prior)),
-                                int(settings.max_subgoal_steps))
+    """The registered ``semantic-search`` policy from exploration_node's parameters (the
+    close-mask table is read from beside the prior)."""
+    prior, areas = _load(str(settings.location_prior))
+    return SemanticSearchPolicy(prior, int(settings.max_subgoal_steps), close_areas=areas)

@@ -67,6 +67,22 @@ def _eval_args(sub: argparse._SubParsersAction) -> None:
     p.add_argument('--out', default='', help='also write the JSON here')
 
 
+def _sample_args(sub: argparse._SubParsersAction) -> None:
+    p = sub.add_parser('sample', help="write a checkpoint's fixed test sample")
+    p.add_argument('--checkpoint', default=None)
+    p.add_argument('--data', default='data/exploration/alfred_train')
+    p.add_argument('--segments', type=int, default=4)
+
+
+def _areas_args(sub: argparse._SubParsersAction) -> None:
+    p = sub.add_parser('areas', help="the masks of objects the experts act on (what close is)")
+    p.add_argument('--split', default='alfred_train')
+    p.add_argument('--trajectories', type=int, default=400)
+    p.add_argument('--out', default='src/amslam_exploration/amslam_exploration/checkpoints/'
+                   'close_areas.json')
+    p.add_argument('--alfred-data', default=None)
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog='python -m amslam_exploration.learning')
     sub = parser.add_subparsers(dest='command', required=True)
@@ -74,6 +90,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     _train_args(sub)
     _prior_args(sub)
     _eval_args(sub)
+    _sample_args(sub)
+    _areas_args(sub)
     argv = list(sys.argv[1:] if argv is None else argv)
     args = parser.parse_args(argv)
     args.argv = argv
@@ -86,6 +104,12 @@ def main(argv: Sequence[str] | None = None) -> int:
     if args.command == 'eval':
         from .offline_eval import main_eval
         return main_eval(args)
+    if args.command == 'sample':
+        from .fixed_sample import main_sample
+        return main_sample(args)
+    if args.command == 'areas':
+        from .close_areas import main_areas
+        return main_areas(args)
     if args.command == 'prior':
         from .location_prior import main_prior
         return main_prior(args)
