@@ -36,7 +36,7 @@ lie where the object was cut), else ``None``.
 
 from __future__ import annotations
 
-from collections.abc import Callable, Iterable, Iterator
+from collections.abc import Callable, Iterable, Iterator, Mapping
 from dataclasses import asdict, dataclass
 from typing import Any
 
@@ -49,7 +49,7 @@ NO_CONTAINER = 'None'
 MOVABLE_RECEPTACLES: frozenset[str] = frozenset(
     {'Bowl', 'Box', 'Cup', 'Mug', 'Pan', 'Plate', 'Pot'})
 
-Trajectory = dict[str, Any]
+Trajectory = Mapping[str, Any]
 Subgoal = dict[str, Any]
 Locator = Callable[[str], str | None]  # objectId -> type of what it stands on at the start
 

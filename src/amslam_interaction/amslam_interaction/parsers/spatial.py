@@ -30,7 +30,7 @@ from __future__ import annotations
 
 import json
 import math
-from collections.abc import Callable
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 from functools import lru_cache
 from pathlib import Path
@@ -101,7 +101,7 @@ def standing_on(position: Vec3, floor_y: float, receptacles: tuple[Receptacle, .
     return best[1] if best else None
 
 
-def locator(traj: dict[str, Any], directory: str | None = None) -> Locator:
+def locator(traj: Mapping[str, Any], directory: str | None = None) -> Locator:
     """objectId -> the type of what it stands on at the start of the trajectory (or None)."""
     scene = traj.get('scene') or {}
     if 'floor_plan' not in scene or 'init_action' not in scene:

@@ -358,7 +358,7 @@ def _combine(fixed: tuple[float, float, float], base: tuple[float, float, float]
     for g, options in enumerate(best):
         if len(options) > 1:
             picks.append([1 if k == g else 0 for k in range(len(best))])
-    out = []
+    out: list[tuple[tuple[float, ...], dict[tuple[str, int], str]]] = []
     for pick in picks:
         free: dict[tuple[str, int], str] = {}
         targets, violations = base[0], base[1]

@@ -128,6 +128,11 @@ def _targets(model: GoalModel, examples: Sequence[tuple[str, dict[str, str]]]) -
     return torch.tensor(rows, dtype=torch.long)
 
 
+def _argmax(scores: dict[str, float]) -> str:
+    """The key of the highest score."""
+    return max(scores.items(), key=lambda kv: kv[1])[0]
+
+
 def goal_log_likelihood(model: GoalModel, examples: Sequence[tuple[str, dict[str, str]]]
                         ) -> dict[str, float]:
     """Mean log-likelihood per head and accuracy per head on labelled goal texts."""
@@ -135,7 +140,7 @@ def goal_log_likelihood(model: GoalModel, examples: Sequence[tuple[str, dict[str
     out: dict[str, float] = {}
     for h in HEADS:
         ll = [lp[h][labels[h]] for lp, (_, labels) in zip(logps, examples, strict=True)]
-        acc = [max(lp[h], key=lp[h].get) == labels[h]
+        acc = [_argmax(lp[h]) == labels[h]
                for lp, (_, labels) in zip(logps, examples, strict=True)]
         out[f'{h}_log_likelihood'] = round(sum(ll) / len(ll), 4)
         out[f'{h}_accuracy'] = round(sum(acc) / len(acc), 4)
@@ -162,7 +167,8 @@ def fit_goal_model(train: Sequence[tuple[str, dict[str, str]]],
     total = per_epoch * settings.epochs
     scheduler = torch.optim.lr_scheduler.LambdaLR(optimiser, lambda s: lr_factor(s, total))
     loss_fn = nn.CrossEntropyLoss()
-    best, best_state, history = -math.inf, None, []
+    best, best_state = -math.inf, None
+    history: list[dict[str, Any]] = []
     start, cpu = time.monotonic(), time.process_time()
     for epoch in range(settings.epochs):
         model.net.train()

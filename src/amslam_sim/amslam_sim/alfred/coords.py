@@ -14,7 +14,7 @@ fifth field: ``Sink|x|y|z|SinkBasin`` is a SinkBasin, ``Apple|x|y|z|AppleSliced_
 from __future__ import annotations
 
 import re
-from collections.abc import Iterator
+from collections.abc import Iterator, Mapping
 from dataclasses import dataclass
 from typing import Any
 
@@ -57,7 +57,7 @@ def format_id(type_name: str, thor: Vec3) -> str:
     return '|'.join((type_name, *(_fmt(v) for v in thor)))
 
 
-def floor_height(traj: dict[str, Any]) -> float:
+def floor_height(traj: Mapping[str, Any]) -> float:
     """Height of the floor of a trajectory's floor plan in AI2-THOR's y (metres)."""
     return float(traj['scene']['init_action']['y']) - AGENT_Y_ABOVE_FLOOR
 
