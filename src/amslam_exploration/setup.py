@@ -10,7 +10,7 @@ setup(
         ('share/ament_index/resource_index/packages', ['resource/' + package_name]),
         ('share/' + package_name, ['package.xml']),
     ],
-    package_data={package_name: ['checkpoints/*.pt', 'checkpoints/*.json']},
+    package_data={package_name: ['checkpoints/*.pt', 'checkpoints/*.json', 'checkpoints/*.npz']},
     install_requires=['setuptools'],
     zip_safe=True,
     maintainer='amslam developers',

@@ -14,8 +14,10 @@ with ``p_no_explored`` (modality dropout), so that the switches of ``policy: mul
 branch off at inference. Segments of :data:`~.dataset.SELECTION_FLOOR_PLANS` are held out to
 choose the epoch (next-action accuracy).
 
-``--budget-min``: after the first epoch the number of epochs is cut so that training ends within
-the budget (the schedule is recomputed from there on; the sidecar records it).
+``--budget-min``: every 10 optimiser steps the total number of steps is cut to what fits the
+budget at the pace so far (selection evaluations counted; it only ever shrinks). The lr schedule,
+constant then linear to 0, is laid over the current total, so a cut run still decays; the last
+epoch may be partial; the sidecar records the steps run.
 """
 
 from __future__ import annotations
@@ -57,6 +59,7 @@ class TrainSettings:
     lr: float = 1e-3
     weight_decay: float = 0.0
     label_smoothing: float = 0.0
+    stop_weight: float = 1.0
     p_no_language: float = 0.1
     p_no_next: float = 0.15
     p_no_explored: float = 0.1
@@ -247,6 +250,58 @@ def evaluate(model: ExplorationTransformer, data: Segments, segments: np.ndarray
     return out
 
 
+BUDGET_PROBE_BATCHES = 10
+"""Every this many optimiser steps the total is re-fitted to the budget at the pace so far."""
+EVAL_RESERVE_S = 120.0
+"""Seconds kept for the final evaluations within the budget."""
+
+
+def budgeted_steps(total: int, done: int, elapsed_s: float, budget_s: float) -> int:
+    """The optimiser steps that fit ``budget_s`` at the pace of the first ``done`` steps (at
+    most ``total``, at least ``done``); the lr schedule is laid over this new total."""
+    per_step = elapsed_s / max(done, 1)
+    return max(done, min(total, int(budget_s / max(per_step, 1e-9))))
+
+
+STOP_THRESHOLDS = (0.05, 0.08, 0.1, 0.12, 0.15, 0.2, 0.25, 0.3, 0.4, 0.5)
+
+
+@torch.no_grad()
+def stop_probabilities(model: ExplorationTransformer, data: Segments, segments: np.ndarray,
+                       vocab: Vocabulary, max_steps: int) -> list[np.ndarray]:
+    """Per segment, p(Stop) at each of its steps (teacher forcing, first annotation)."""
+    model.eval()
+    out: list[np.ndarray] = []
+    for k in range(0, len(segments), 64):
+        items = [(int(m), 0, Modalities()) for m in segments[k:k + 64]]
+        batch = collate(data, items, vocab, max_steps)
+        p = model(batch).softmax(-1)[..., STOP_INDEX]
+        out += [p[i, :int(batch.step_mask[i].sum())].numpy() for i in range(len(items))]
+    return out
+
+
+def choose_stop_threshold(model: ExplorationTransformer, data: Segments, segments: np.ndarray,
+                          vocab: Vocabulary, max_steps: int) -> tuple[float, dict[str, Any]]:
+    """The p(Stop) above which the policy stops, chosen on the selection floor plans: the
+    threshold whose first crossing is most often within one step of the expert's Stop (ties:
+    the higher threshold). Returns it and the timing figures of every threshold tried."""
+    probs = stop_probabilities(model, data, segments, vocab, max_steps)
+    timing: dict[str, Any] = {}
+    best = (-1.0, 0.5)
+    for tau in STOP_THRESHOLDS:
+        err = []
+        for p in probs:
+            hits = np.flatnonzero(p >= tau)
+            err.append((int(hits[0]) if len(hits) else len(p) + 10) - (len(p) - 1))
+        e = np.array(err)
+        within = float(np.mean(np.abs(e) <= 1))
+        timing[str(tau)] = {'within_1': within, 'early': float(np.mean(e < -1)),
+                            'late_or_never': float(np.mean(e > 1))}
+        if within >= best[0]:
+            best = (within, tau)
+    return best[1], timing
+
+
 def split_segments(data: Segments, held_out: tuple[str, ...] = SELECTION_FLOOR_PLANS,
                    max_steps: int = 64) -> tuple[np.ndarray, np.ndarray]:
     """(training, selection) segment indices: selection = the held-out floor plans."""
@@ -287,7 +342,10 @@ def train(data_root: Path, out: Path, settings: TrainSettings, model_config: Mod
     model = ExplorationTransformer(config).to(settings.device)
     opt = torch.optim.Adam(model.parameters(), lr=settings.lr,
                            weight_decay=settings.weight_decay)
-    loss_fn = nn.CrossEntropyLoss(ignore_index=-100, label_smoothing=settings.label_smoothing)
+    class_weights = torch.ones(len(ACTIONS))
+    class_weights[STOP_INDEX] = settings.stop_weight
+    loss_fn = nn.CrossEntropyLoss(weight=class_weights.to(settings.device), ignore_index=-100,
+                                  label_smoothing=settings.label_smoothing)
     epochs = settings.epochs
     per_epoch = len(batches(train_idx, data, settings.batch_size))
     total = epochs * per_epoch
@@ -296,12 +354,14 @@ def train(data_root: Path, out: Path, settings: TrainSettings, model_config: Mod
     t0 = time.monotonic()
     step = 0
     epoch = 0
-    while epoch < epochs:
+    eval_s = 0.0
+    while step < total:
         model.train()
         order = rng.permutation(train_idx)
-        bar = Progress(per_epoch, f'epoch {epoch + 1}/{epochs}')
+        n_batches = min(per_epoch, total - step)
+        bar = Progress(n_batches, f'epoch {epoch + 1}/{-(-total // per_epoch)}')
         losses = []
-        for idx in batches(order, data, settings.batch_size):
+        for idx in batches(order, data, settings.batch_size)[:n_batches]:
             rng.shuffle(idx)
             items = [(int(m), int(rng.integers(data.n_annotations(int(m)))),
                       sample_modalities(rng, settings)) for m in idx]
@@ -318,10 +378,20 @@ def train(data_root: Path, out: Path, settings: TrainSettings, model_config: Mod
             step += 1
             losses.append(loss.item())
             bar.update(1, f'loss {np.mean(losses[-50:]):.3f}')
+            if step % BUDGET_PROBE_BATCHES == 0 and settings.budget_min > 0:
+                evals = (epoch + 1) * eval_s
+                total = budgeted_steps(total, step, time.monotonic() - t0 - evals,
+                                       settings.budget_min * 60 - load_s - evals
+                                       - EVAL_RESERVE_S)
+            if step >= total:
+                break
         bar.close()
+        t_eval = time.monotonic()
         metrics = evaluate(model, data, sel_idx, vocab, max_steps=settings.max_steps)
+        eval_s = max(eval_s, time.monotonic() - t_eval)
         elapsed = time.monotonic() - t0
-        history.append({'epoch': epoch + 1, 'loss': float(np.mean(losses)),
+        history.append({'epoch': epoch + 1, 'batches': len(losses),
+                        'loss': float(np.mean(losses)),
                         'selection_accuracy': metrics['accuracy'],
                         'selection_stop_recall': metrics['recall_Stop'],
                         'lr_end': settings.lr * lr_factor(step, total),
@@ -331,17 +401,13 @@ def train(data_root: Path, out: Path, settings: TrainSettings, model_config: Mod
             best = (metrics['accuracy'], epoch + 1,
                     {k: v.detach().clone() for k, v in model.state_dict().items()})
         epoch += 1
-        if epoch == 1 and settings.budget_min > 0:
-            fit = int((settings.budget_min * 60 - load_s) // max(elapsed, 1e-6))
-            if fit < epochs:
-                epochs = max(1, fit)
-                total = epochs * per_epoch
-                print(f'budget {settings.budget_min} min: {epochs} epochs', file=sys.stderr)
+    epochs = epoch
     assert best is not None
     model.load_state_dict(best[2])
     checkpoint.round_trip_float16(model)
     train_s = time.monotonic() - t0
     selection = evaluate(model, data, sel_idx, vocab, max_steps=settings.max_steps)
+    threshold, timing = choose_stop_threshold(model, data, sel_idx, vocab, settings.max_steps)
     index_path = data_root / 'index.json'
     sidecar = {
         'command': command,
@@ -353,10 +419,14 @@ def train(data_root: Path, out: Path, settings: TrainSettings, model_config: Mod
                  'limit_shards': limit_shards},
         'settings': asdict(settings),
         'epochs_run': epochs,
+        'optimizer_steps': step,
+        'batches_per_epoch': per_epoch,
         'best_epoch': best[1],
         'history': history,
         'metrics': {'selection': {k: v for k, v in selection.items() if k != 'confusion'},
-                    'selection_confusion': selection['confusion']},
+                    'selection_confusion': selection['confusion'],
+                    'selection_stop_timing': timing},
+        'stop_threshold': threshold,
         'time': {'load_s': round(load_s, 1), 'train_s': round(train_s, 1),
                  'threads': settings.threads, 'device': settings.device},
         'parameters': sum(p.numel() for p in model.parameters()),

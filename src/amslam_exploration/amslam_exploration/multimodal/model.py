@@ -43,6 +43,7 @@ class ModelConfig:
     max_steps: int = 64
     max_tokens: int = MAX_LANGUAGE_TOKENS
     frame_size: int = FRAME_SIZE
+    frame_pool: int = 1
     frame_channels: tuple[int, ...] = (16, 32, 32, 32)
     explored_size: int = 37
     explored_channels: tuple[int, ...] = (32, 32, 16, 8)
@@ -135,7 +136,7 @@ class ExplorationTransformer(nn.Module):
         self.step_pos = nn.Embedding(c.max_steps, d)
         self.modality = nn.Embedding(3, d)  # language, frame, action
         self.frame_cnn = conv_stack(3, c.frame_channels)
-        side = conv_out(c.frame_size, len(c.frame_channels))
+        side = conv_out(c.frame_size // c.frame_pool, len(c.frame_channels))
         self.frame_fc = nn.Linear(c.frame_channels[-1] * side * side, d)
         self.prev_action = nn.Embedding(N_PREV_ACTIONS, d)
         self.success = nn.Embedding(2, d)
@@ -152,8 +153,10 @@ class ExplorationTransformer(nn.Module):
 
     # -- branches -------------------------------------------------------------------------------
     def encode_frames(self, frames: torch.Tensor) -> torch.Tensor:
-        """``uint8 [N, S, S, 3]`` -> ``float [N, d]``."""
+        """``uint8 [N, S, S, 3]`` -> ``float [N, d]`` (average-pooled by ``frame_pool`` first)."""
         x = frames.permute(0, 3, 1, 2).float() / 255.0 - 0.5
+        if self.config.frame_pool > 1:
+            x = nn.functional.avg_pool2d(x, self.config.frame_pool)
         return self.frame_fc(self.frame_cnn(x).flatten(1))
 
     def encode_explored(self, explored: torch.Tensor) -> torch.Tensor:

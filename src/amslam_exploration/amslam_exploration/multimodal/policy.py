@@ -5,10 +5,13 @@ keeps the per-step CNN features of its steps; at each of its steps it adds the f
 the current pose (the phase supplies it: :attr:`frame_horizon_deg`), the egocentric explored
 area, its previous action and whether it succeeded, runs the causal transformer over the
 subgoal's steps and takes the most probable action of the last step (greedy: the same task gives
-the same actions). Two guards, not in the paper, keep it from wasting the budget: a MoveAhead
-that already failed from this pose is not predicted again, and after ``max_subgoal_steps`` policy
-steps the subgoal ends (Stop). The ablation switches (``language``: full / partial / none,
-``use_explored_area``) remove a branch's input as the training's modality dropout did.
+the same actions), except that it stops when p(Stop) reaches the checkpoint's ``stop_threshold``
+(chosen on the held-out train floor plans; the expert stops once per subgoal, so Stop is rarely
+the most probable action) and never stops below it. Two guards, not in the paper, keep it from
+wasting the budget: a MoveAhead that already failed from this pose is not predicted again, and
+after ``max_subgoal_steps`` policy steps the subgoal ends (Stop). The ablation switches
+(``language``: full / partial / none, ``use_explored_area``) remove a branch's input as the
+training's modality dropout did.
 """
 
 from __future__ import annotations
@@ -55,7 +58,8 @@ class MultimodalExplorationPolicy(ExplorationPolicy):
     uses_subgoals = True
 
     def __init__(self, model: ExplorationTransformer, vocab: Vocabulary, language: str = 'full',
-                 use_explored_area: bool = True, max_subgoal_steps: int = 40) -> None:
+                 use_explored_area: bool = True, max_subgoal_steps: int = 40,
+                 stop_threshold: float | None = None) -> None:
         if language not in LANGUAGE_MODES:
             raise ValueError(f'language must be one of {LANGUAGE_MODES}, got {language!r}')
         self.model = model
@@ -63,6 +67,7 @@ class MultimodalExplorationPolicy(ExplorationPolicy):
         self.language = language
         self.use_explored_area = use_explored_area
         self.max_subgoal_steps = max_subgoal_steps
+        self.stop_threshold = stop_threshold
         self.task = ExplorationTask()
         self.reset(self.task)
 
@@ -117,6 +122,11 @@ class MultimodalExplorationPolicy(ExplorationPolicy):
         logits = self._logits()
         if tuple(pose) in self.blocked:
             logits[ACTION_INDEX['MoveAhead']] = -float('inf')
+        if self.stop_threshold is not None:
+            p_stop = float(logits.softmax(-1)[STOP_INDEX])
+            if p_stop >= self.stop_threshold:
+                return self._decide(pose, STOP_INDEX, logits.tolist())
+            logits[STOP_INDEX] = -float('inf')
         return self._decide(pose, int(logits.argmax()), logits.tolist())
 
     def _decide(self, pose: MapPose, action: int, logits: list[float]) -> str:
@@ -146,15 +156,16 @@ class MultimodalExplorationPolicy(ExplorationPolicy):
 
 
 @lru_cache(maxsize=2)
-def _load(path: str) -> tuple[ExplorationTransformer, Vocabulary]:
-    model, vocab, _ = checkpoint.load(path or None)
-    return model, vocab
+def _load(path: str) -> tuple[ExplorationTransformer, Vocabulary, float | None]:
+    model, vocab, meta = checkpoint.load(path or None)
+    threshold = meta.get('stop_threshold')
+    return model, vocab, None if threshold is None else float(threshold)
 
 
 def from_parameters(settings: Any) -> ExplorationPolicy:
     """The registered ``multimodal`` policy from exploration_node's parameters."""
     torch.set_num_threads(1)
-    model, vocab = _load(str(settings.multimodal_checkpoint))
+    model, vocab, threshold = _load(str(settings.multimodal_checkpoint))
     return MultimodalExplorationPolicy(model, vocab, str(settings.multimodal_language),
                                        bool(settings.multimodal_explored_area),
-                                       int(settings.max_subgoal_steps))
+                                       int(settings.max_subgoal_steps), threshold)
