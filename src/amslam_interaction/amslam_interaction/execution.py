@@ -20,12 +20,16 @@ For every subgoal in order:
   the expert's pose is the whole point of the "GT navigation" variants, so there is no search
   and no backtracking. The expert also moves between the actions of an interaction subgoal: an
   action after a subgoal's first that cannot be done where the agent stands is retried once
-  after the expert's navigation from there (unperturbed).
+  after the expert's navigation from there (unperturbed), unless ``expert_renavigation`` is
+  off (the expert only navigates: the Table 1 rows of the learned interaction).
 - **Interaction**: the interaction policy turns the subgoal into low-level actions with the
-  object type of each mask; each is executed with the mask source's mask. When one fails (or no
-  mask is to be had), the agent backtracks to the next horizon of h*, h*+15, h*-15 (clipped)
-  and goes on from the failed action (3 tries in all; the current horizon first when it is one
-  of them).
+  object type of each mask; each is executed with the mask source's mask. A closed-loop policy
+  (the learned transformer) is asked for one action at a time on the current view instead,
+  until it ends the subgoal (at most ``max_policy_steps`` asks); its mask falls back on the
+  step's alternative types, and a failed action is asked for again at the next horizon. When
+  one fails (or no mask is to be had), the agent backtracks to the next horizon of h*, h*+15,
+  h*-15 (clipped) and goes on from the failed action (3 tries in all; the current horizon first
+  when it is one of them).
 - **Revisiting the reading** (``revisit_readings``): when an interaction fails because its first
   action's object is in view at none of the horizons tried (no mask: nothing was sent, nothing
   in the world changed) and the navigation before it carries
@@ -63,6 +67,7 @@ from amslam_planning.horizon_search import (
 )
 
 from .interaction_policy import (
+    ClosedLoopPolicy,
     InteractionContext,
     InteractionPlanError,
     InteractionPolicy,
@@ -195,6 +200,8 @@ class ExecutionConfig:
     use_parser_alternatives: bool = True
     revisit_readings: bool = True
     max_reading_revisits: int = 2
+    expert_renavigation: bool = True
+    max_policy_steps: int = 12
 
     def __post_init__(self) -> None:
         if self.navigation not in NAVIGATIONS:
@@ -209,6 +216,8 @@ class ExecutionConfig:
             raise ValueError('max_steps and max_failures must be >= 1, max_replans >= 0')
         if self.max_reading_revisits < 0:
             raise ValueError('max_reading_revisits must be >= 0')
+        if self.max_policy_steps < 1:
+            raise ValueError('max_policy_steps must be >= 1')
 
 
 @dataclass
@@ -502,7 +511,9 @@ class ExecutionPhase:
         self._unseen_first = True
         ok, done = self._interact_once(sg)
         revisits = 0
+        closed_loop = isinstance(self.policy, ClosedLoopPolicy)  # reads no target: no revisit
         while (not ok and done == 0 and self._unseen_first and self.config.revisit_readings
+               and not closed_loop
                and revisits < self.config.max_reading_revisits):
             reading = self._revisit(sg)
             if reading is None:
@@ -523,6 +534,8 @@ class ExecutionPhase:
         self._nav.interactions += 1
         ctx = InteractionContext(s.held_type, s.held_id, self._nav.target, self._nav.container,
                                  lead)
+        if isinstance(self.policy, ClosedLoopPolicy):
+            return self._interact_closed_loop(self.policy, sg, ctx)
         try:
             steps = self.policy.plan(sg, ctx)
         except InteractionPlanError as err:
@@ -539,6 +552,59 @@ class ExecutionPhase:
                 return True, done
         self._note(f'failed at {steps[done]} after trying horizons {self._try_order()}')
         return False, done
+
+    def _interact_closed_loop(self, policy: ClosedLoopPolicy, sg: Subgoal,
+                              ctx: InteractionContext) -> tuple[bool, int]:
+        """One action at a time from a closed-loop policy, on the current view: an action that
+        fails, or whose mask is not to be had, is asked for again at the next horizon of the
+        backtracking (h*, h*+15, h*-15). Done when the policy ends the subgoal after at least
+        one action; failed when the horizons are spent or after ``max_policy_steps`` asks."""
+        try:
+            policy.start(sg, ctx)
+        except InteractionPlanError as err:
+            self._note(f'{policy.name} interaction policy: {err}')
+            return False, 0
+        done: list[str] = []
+        asked = 0
+        for h in self._try_order():
+            if self.robot.state().horizon != h and not self._look_to(h):
+                continue
+            while asked < self.config.max_policy_steps:
+                asked += 1
+                try:
+                    step = policy.next_step()
+                except InteractionPlanError as err:
+                    self._note(f'{policy.name} interaction policy: {err}')
+                    return False, len(done)
+                if step is None:
+                    self._note(f'{policy.name} policy: ' + ', '.join([*done, 'End']))
+                    return bool(done), len(done)
+                acted = self._try_closed_loop_step(step, h)
+                if acted is None:
+                    break
+                policy.done(acted)
+                done.append(str(acted))
+        self._note(f'{policy.name} policy: ' + ', '.join(done or ['nothing'])
+                   + f'; failed after {asked} asks at horizons {self._try_order()}')
+        return False, len(done)
+
+    def _try_closed_loop_step(self, step: InteractionStep, horizon: int
+                              ) -> InteractionStep | None:
+        """Execute ``step`` with the mask of its type, else of the first of its alternatives
+        to be had; the step as done (with the type masked), or None if it was not done."""
+        for object_type in (step.object_type, *step.alternatives):
+            det = self.masks.mask(object_type)
+            if det is None:
+                continue
+            out = self._step(step.action, det.mask)
+            if not out.success:
+                self._note(f'h {horizon}: {step.action} {object_type} failed: {out.message}')
+                return None
+            return replace(step, object_type=object_type, alternatives=())
+        self._note(f'h {horizon}: no mask of {step.object_type}'
+                   + (f' nor {", ".join(step.alternatives)}' if step.alternatives else '')
+                   + f' ({self.masks.last_message})')
+        return None
 
     # -- revisiting the reading -----------------------------------------------------------------
     def _rename(self, old: str, new: str) -> None:
@@ -673,7 +739,8 @@ class ExecutionPhase:
         instance, so the route of the navigation before that subgoal is asked for; any other
         action asks for the route of the last navigation subgoal.
         """
-        if self.config.navigation != 'expert' or self._nav.index < 0:
+        if (self.config.navigation != 'expert' or not self.config.expert_renavigation
+                or self._nav.index < 0):
             return False
         object_id = step.object_id or (ctx.held_id if step.reacquire else '')
         route = self.robot.expert_route_to_action(step.action, object_id, step.object_type)

@@ -126,6 +126,11 @@ class ExecutionParameters:
                                  'shipped one)')
     image_wait_s: float = param(2.0, 'learned mask source: seconds to wait for the camera image '
                                 'of the current step', low=0.0)
+    interaction_checkpoint: str = param('', "the transformer interaction policy's checkpoint "
+                                        "('': the shipped one)")
+    expert_renavigation: bool = param(
+        True, 'expert navigation: retry an interaction action that cannot be done where the '
+        "agent stands after the expert's route there (false: the expert only navigates)")
     seed: int = param(0, 'seed of the random choices (random horizon, displacement)')
     max_steps: int = param(1000, "the episode's step limit", low=1)
     max_failures: int = param(10, "the episode's failure limit", low=1)
@@ -275,7 +280,7 @@ class ExecutionNode(Node):
             expert_random_horizon=p.expert_random_horizon, horizon_strategy=p.horizon_strategy,
             seed=p.seed, max_steps=p.max_steps, max_failures=p.max_failures,
             use_parser_alternatives=p.use_parser_alternatives,
-            revisit_readings=p.revisit_readings)
+            revisit_readings=p.revisit_readings, expert_renavigation=p.expert_renavigation)
         self.state_wait_s = p.state_wait_s
         self._cv = threading.Condition()
         self._episode = EpisodeStart()
@@ -283,7 +288,8 @@ class ExecutionNode(Node):
         self._image: Image | None = None
         self._robot: NodeRobot | None = None
         topics = MutuallyExclusiveCallbackGroup()
-        if needs_camera(MASK_SOURCES, p.mask_source):  # learned masks only: the newest image
+        if (needs_camera(MASK_SOURCES, p.mask_source)  # learned parts only: the newest image
+                or needs_camera(INTERACTION_POLICIES, p.interaction_policy)):
             self.create_subscription(Image, '/camera/image_raw', self._on_image, STEP_QOS,
                                      callback_group=topics)
         self.create_subscription(AgentState, '/amslam/agent_state', self._on_state, STEP_QOS,
@@ -374,6 +380,9 @@ class ExecutionNode(Node):
 
     def mask_checkpoint(self) -> str:
         return self.params.mask_checkpoint
+
+    def interaction_checkpoint(self) -> str:
+        return self.params.interaction_checkpoint
 
     def _source(self) -> Any:
         name = self.params.subgoal_source

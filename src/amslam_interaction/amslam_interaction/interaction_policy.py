@@ -1,10 +1,12 @@
 """Object interaction in the execution phase: low-level actions per subgoal, and their masks.
 
 The paper's Object Interaction Transformer maps an interaction subgoal's instruction and the
-current view to low-level actions and masks. Until it exists, :class:`OracleInteractionPolicy`
-(ORACLE) stands in with ALFRED's expert decomposition of each subgoal type, e.g. HeatObject =
-OpenObject Microwave, PutObject Microwave, CloseObject Microwave, ToggleObjectOn Microwave,
-ToggleObjectOff Microwave, OpenObject Microwave, PickupObject <object>, CloseObject Microwave;
+current view to low-level actions and masks: a :class:`ClosedLoopPolicy` (one action at a time;
+``interaction_policy: transformer``, :mod:`amslam_interaction.interaction_transformer`).
+:class:`OracleInteractionPolicy` (ORACLE) plans the whole subgoal ahead with ALFRED's expert
+decomposition of each subgoal type, e.g. HeatObject = OpenObject Microwave, PutObject
+Microwave, CloseObject Microwave, ToggleObjectOn Microwave, ToggleObjectOff Microwave,
+OpenObject Microwave, PickupObject <object>, CloseObject Microwave;
 ALFRED plans OpenObject / CloseObject around putting into, and picking up from, an openable
 receptacle. With the oracle subgoals' ``object_ids`` (the instances the expert planned) every
 step names its instance, and the receptacle to open is the one the expert opened: the instance
@@ -44,13 +46,16 @@ class InteractionStep:
 
     ``reacquire``: pick up again the object held when the subgoal started (after a Put into an
     appliance), so its mask is asked for that instance first. ``object_id``: the instance whose
-    mask is asked for first (ORACLE ids; empty: any instance of the type).
+    mask is asked for first (ORACLE ids; empty: any instance of the type). ``alternatives``:
+    other types the mask may cover when none of ``object_type`` is to be had, most probable
+    first (a learned policy's next guesses).
     """
 
     action: str
     object_type: str
     reacquire: bool = False
     object_id: str = ''
+    alternatives: tuple[str, ...] = ()
 
     def __str__(self) -> str:
         return f'{self.action} {self.object_type}'
@@ -75,6 +80,30 @@ class InteractionPolicy(ABC):
     @abstractmethod
     def plan(self, subgoal: Subgoal, context: InteractionContext) -> list[InteractionStep]:
         """The actions of one interaction subgoal; InteractionPlanError if it has none."""
+
+
+class ClosedLoopPolicy(InteractionPolicy):
+    """An interaction policy that chooses one action at a time from what it sees (a learned
+    policy): the phase calls :meth:`start` once per subgoal, :meth:`next_step` before each
+    action (on the current view) and :meth:`done` after each action that succeeded. It makes no
+    plan ahead: :meth:`plan` raises InteractionPlanError."""
+
+    def plan(self, subgoal: Subgoal, context: InteractionContext) -> list[InteractionStep]:
+        raise InteractionPlanError(f'the {self.name} policy acts one step at a time')
+
+    @abstractmethod
+    def start(self, subgoal: Subgoal, context: InteractionContext) -> None:
+        """Begin ``subgoal`` (forget the previous one's steps); InteractionPlanError if it
+        cannot be done."""
+
+    @abstractmethod
+    def next_step(self) -> InteractionStep | None:
+        """The next action on the current view; None when the subgoal is done.
+        InteractionPlanError when no action can be chosen (no camera image)."""
+
+    @abstractmethod
+    def done(self, step: InteractionStep) -> None:
+        """``step`` (the last :meth:`next_step`, with the type its mask covered) succeeded."""
 
 
 def is_openable(object_type: str) -> bool:

@@ -58,6 +58,9 @@ class ExecutionWiring(Protocol):
     def mask_checkpoint(self) -> str:
         """The learned mask source's checkpoint file ('': the shipped one)."""
 
+    def interaction_checkpoint(self) -> str:
+        """The transformer interaction policy's checkpoint file ('': the shipped one)."""
+
 
 SUBGOAL_SOURCES: Registry[SubgoalSource] = Registry('subgoal_source')
 INTERACTION_POLICIES: Registry[InteractionPolicy] = Registry('interaction_policy')
@@ -86,6 +89,12 @@ def task_subgoals(wiring: ExecutionWiring) -> SubgoalSource:
                                'interaction subgoal', services=())
 def oracle_interaction(wiring: ExecutionWiring) -> InteractionPolicy:
     return OracleInteractionPolicy()
+
+
+INTERACTION_POLICIES.register_lazy(
+    'transformer', 'amslam_interaction.interaction_transformer.policy:from_wiring',
+    'the learned object interaction transformer: the instruction, the frames and the past '
+    'actions -> the next action and the type of its mask', services=(), camera=True)
 
 
 @MASK_SOURCES.register('oracle', 'ORACLE: ground-truth instance masks', services=(GT_OBJECT_MASK,))
