@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import queue
 import subprocess
 import time
@@ -49,7 +50,13 @@ from amslam_bringup.results import (
 from amslam_bringup.runtime import Shutdown, install_signal_handlers, log, make_run_dir
 from amslam_bringup.shards import Shard, eval_indices, parse_shard, shard_of
 from amslam_bringup.variants import Variant, variant
-from amslam_bringup.workers import WorkerConfig, WorkerProcess, start_worker
+from amslam_bringup.workers import (
+    PIN_CHOICES,
+    WorkerConfig,
+    WorkerProcess,
+    start_worker,
+    worker_cpus,
+)
 from amslam_common.progress import Progress
 
 MAX_RESPAWNS = 2        # per worker slot, after a worker process itself died
@@ -73,6 +80,9 @@ def add_eval_parser(sub: Any, common: Any) -> None:
                         help='continue the results in --out: run only the episodes not there')
     parser.add_argument('--workers', type=int, default=1,
                         help='graphs side by side, each its own processes and ROS_DOMAIN_ID')
+    parser.add_argument('--pin-cpus', choices=PIN_CHOICES, default='auto',
+                        help="auto: with 2 or more workers (no more than the CPUs), each "
+                        "worker's processes run on their own CPUs; off: the scheduler decides")
     parser.add_argument('--shard', default='0/1', metavar='I/N',
                         help='run shard I (0-based) of N of the selected indices (every N-th, '
                              'from the I-th); merge the shards with `orchestrate.py merge`')
@@ -146,8 +156,11 @@ class Evaluation:
         self.code = 0
         self.ran = 0
         self.prior_runs = _prior_runs(self.out) if args.resume else []
+        count = min(args.workers, max(len(indices), 1))
         self.config = WorkerConfig(args.split, chosen.name, args.subgoals, args.seed,
-                                   args.episode_limit, args.ready_timeout)
+                                   args.episode_limit, args.ready_timeout,
+                                   worker_cpus(count, os.sched_getaffinity(0),
+                                               getattr(args, 'pin_cpus', 'auto')))
         self.bar = Progress(len(indices), label=f'eval {args.split} {chosen.name}')
 
     # -- the run --------------------------------------------------------------------------------
@@ -188,8 +201,10 @@ class Evaluation:
         self.workers[slot] = worker
         self.all_pids.add(worker.process.pid)
         self._feed(slot)  # its first task now: the worker warms its simulator up with it
+        cpus = self.config.cpus_of(slot)
         log(f'worker {slot}: ROS_DOMAIN_ID={domain}, run folder {worker.run_dir} '
-            f'(export ROS_DOMAIN_ID={domain} to look at it)')
+            f'(export ROS_DOMAIN_ID={domain} to look at it)'
+            + (f', CPUs {",".join(map(str, sorted(cpus)))}' if cpus else ''))
         self._write_status()
 
     def _loop(self) -> None:

@@ -31,6 +31,11 @@ class WorkerConfig:
     seed: int
     episode_limit_s: float
     ready_timeout_s: float
+    slot_cpus: tuple[frozenset[int] | None, ...] = ()
+    """Per worker slot, the CPUs its processes run on (None or missing: any)."""
+
+    def cpus_of(self, slot: int) -> frozenset[int] | None:
+        return self.slot_cpus[slot] if slot < len(self.slot_cpus) else None
 
 
 @dataclass
@@ -96,10 +101,35 @@ def worker_argv(config: WorkerConfig, slot: int, domain_id: int, run_dir: Path) 
             '--ready-timeout', str(config.ready_timeout_s)]
 
 
-def _set_parent_death_signal() -> None:
+PIN_CHOICES = ('auto', 'off')
+
+
+def worker_cpus(workers: int, available: set[int] | frozenset[int], pin: str = 'auto'
+                ) -> tuple[frozenset[int] | None, ...]:
+    """The CPUs of each worker slot: with ``pin='auto'`` and 2 <= workers <= CPUs, each
+    worker gets its own share of the available CPUs (an agent step is a lock-step chain of
+    processes, so one graph keeps about one core busy; left to the scheduler, the processes of
+    two graphs wait for each other's cores at every hand-off); otherwise no pinning."""
+    if pin not in PIN_CHOICES:
+        raise ValueError(f'pin must be one of {PIN_CHOICES}, got {pin!r}')
+    cores = sorted(available)
+    if pin == 'off' or workers < 2 or workers > len(cores):
+        return tuple(None for _ in range(workers))
+    share = len(cores) // workers
+    return tuple(frozenset(cores[i * share:(i + 1) * share]) for i in range(workers))
+
+
+def _child_setup(cpus: frozenset[int] | None) -> Any:
+    """The worker child's preexec: the parent-death signal and its CPUs (its nodes inherit
+    them)."""
     from amslam_bringup.launcher import _set_parent_death_signal as set_signal
 
-    set_signal()
+    def setup() -> None:
+        set_signal()
+        if cpus:
+            os.sched_setaffinity(0, cpus)
+
+    return setup
 
 
 def start_worker(config: WorkerConfig, slot: int, domain_id: int, run_dir: Path,
@@ -112,7 +142,7 @@ def start_worker(config: WorkerConfig, slot: int, domain_id: int, run_dir: Path,
     process = subprocess.Popen(
         worker_argv(config, slot, domain_id, run_dir), stdin=subprocess.PIPE,
         stdout=subprocess.PIPE, stderr=log_file, text=True, bufsize=1,
-        start_new_session=True, preexec_fn=_set_parent_death_signal)
+        start_new_session=True, preexec_fn=_child_setup(config.cpus_of(slot)))
     log_file.close()
     worker = WorkerProcess(slot, domain_id, run_dir, process, time.monotonic())
     assert process.stdout is not None
