@@ -9,7 +9,6 @@
 
   <exec_depend>rclpy</exec_depend>
   <exec_depend>amslam_msgs</exec_depend>
-  <exec_depend>amslam_sim</exec_depend>
   <exec_depend>amslam_common</exec_depend>
   <exec_depend>builtin_interfaces</exec_depend>
   <exec_depend>sensor_msgs</exec_depend>

@@ -9,7 +9,6 @@
 
   <exec_depend>rclpy</exec_depend>
   <exec_depend>amslam_msgs</exec_depend>
-  <exec_depend>amslam_sim</exec_depend>
   <exec_depend>amslam_mapping</exec_depend>
   <exec_depend>amslam_common</exec_depend>
   <exec_depend>nav_msgs</exec_depend>

@@ -1,5 +1,5 @@
 """The exploration node's modules import nothing of the simulator (only the offline tools in
-amslam_exploration.learning do)."""
+amslam_learning.exploration do; tests/test_import_rules.py checks every module's imports)."""
 
 from __future__ import annotations
 

@@ -128,7 +128,7 @@ def test_shipped_checkpoint_size_and_sidecar() -> None:
 @pytest.mark.skipif(not alfred_data.has_data(),
                     reason='no ALFRED data directory (set AMSLAM_ALFRED_DATA)')
 def test_shipped_checkpoint_on_the_fixed_dev_sample() -> None:
-    from amslam_mapping.neural_predictor.evaluation import fixed_sample, fixed_sample_metrics
+    from amslam_learning.local_map.evaluation import fixed_sample, fixed_sample_metrics
 
     sample = fixed_sample()
     assert len(sample.frames) >= 20 and all(len(f) == 3 for f in sample.frames)

@@ -1,7 +1,7 @@
 """``policy: semantic-search``: go where the current target is likely (beyond the paper).
 
 FILM's idea, with a prior counted from ALFRED's train scenes instead of a learned CNN
-(:mod:`amslam_exploration.learning.location_prior`; no language model): for the target ``t`` of
+(:mod:`amslam_learning.exploration.location_prior`; no language model): for the target ``t`` of
 the navigation subgoal (the target object parser's reading of its instructions), ``w(t, R)`` is
 the expected number of ``t`` per instance of large type ``R`` (an apple: counter tops, dining
 tables, fridges, ...; a large target: the large types it stands near).
@@ -79,7 +79,7 @@ def opens(container: str) -> bool:
 
 
 class LocationPrior:
-    """``w(t, R)`` from the counts of :mod:`~amslam_exploration.learning.location_prior`."""
+    """``w(t, R)`` from the counts of :mod:`~amslam_learning.exploration.location_prior`."""
 
     def __init__(self, counts: dict[str, Any]) -> None:
         self.counts = counts
@@ -384,7 +384,7 @@ class SemanticSearchPolicy(ExplorationPolicy):
 
 
 def load_close_areas(path: str | Path | None = None) -> dict[str, float]:
-    """``type -> first quartile`` of :mod:`~amslam_exploration.learning.close_areas`'s table,
+    """``type -> first quartile`` of :mod:`~amslam_learning.exploration.close_areas`'s table,
     ``'*'`` the median over the types."""
     p = Path(path) if path else DEFAULT_CLOSE_AREAS
     if not p.exists():

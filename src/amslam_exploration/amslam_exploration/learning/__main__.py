@@ -1,4 +1,4 @@
-"""``python -m amslam_exploration.learning dataset|train|eval|prior`` (see the package docs)."""
+"""``python -m amslam_exploration.learning train|sample`` (see the package docs)."""
 
 from __future__ import annotations
 

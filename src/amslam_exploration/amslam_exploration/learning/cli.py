@@ -1,27 +1,15 @@
-"""Command line of the exploration learning tools (docs/exploration.md)."""
+"""Command line of the exploration learners (docs/exploration.md): ``train`` and ``sample``.
+
+They read the rendered exploration dataset only. The commands that run the simulator moved to
+``python -m amslam_learning.exploration dataset|eval|areas|prior``; given here they print where
+they went and exit 2.
+"""
 
 from __future__ import annotations
 
 import argparse
 import sys
 from collections.abc import Sequence
-
-
-def _dataset_args(sub: argparse._SubParsersAction) -> None:
-    p = sub.add_parser('dataset', help='record the exploration dataset (expert navigation)')
-    p.add_argument('--split', default='alfred_train')
-    p.add_argument('--trajectories', type=int, default=2000,
-                   help='trajectories, spread evenly over the split')
-    p.add_argument('--out', default='data/exploration', help='git-ignored folder')
-    p.add_argument('--size', type=int, default=64, help='stored frame size (pixels, square)')
-    p.add_argument('--render-size', type=int, default=128,
-                   help='rendered frame size, area-resized to --size (the graph resizes its '
-                   '300 px camera)')
-    p.add_argument('--appearance', default='varied')
-    p.add_argument('--seed', type=int, default=0)
-    p.add_argument('--shard-trajectories', type=int, default=40)
-    p.add_argument('--workers', type=int, default=2)
-    p.add_argument('--alfred-data', default=None, help='ALFRED data folder (default: searched)')
 
 
 def _train_args(sub: argparse._SubParsersAction) -> None:
@@ -39,34 +27,6 @@ def _train_args(sub: argparse._SubParsersAction) -> None:
                    help='a TrainSettings field, or model.KEY for a ModelConfig field')
 
 
-def _prior_args(sub: argparse._SubParsersAction) -> None:
-    p = sub.add_parser('prior', help="count the semantic search's location prior")
-    p.add_argument('--split', default='alfred_train')
-    p.add_argument('--scenes', type=int, default=1000, help='trajectories, spread evenly')
-    p.add_argument('--near-m', type=float, default=1.0,
-                   help='large objects this close (footprint gap, metres) count as near')
-    p.add_argument('--out',
-                   default='src/amslam_exploration/amslam_exploration/checkpoints/'
-                   'location_prior.json')
-    p.add_argument('--alfred-data', default=None)
-
-
-def _eval_args(sub: argparse._SubParsersAction) -> None:
-    p = sub.add_parser('eval', help='offline metrics on held-out navigation segments')
-    p.add_argument('--checkpoint', default=None, help='.pt (default: the shipped one)')
-    p.add_argument('--data', default='data/exploration/alfred_dev_unseen',
-                   help='a rendered split for next-action accuracy ("" to skip)')
-    p.add_argument('--split', default='alfred_dev_unseen', help='split of the closed-loop runs')
-    p.add_argument('--trajectories', type=int, default=120,
-                   help='trajectories for the closed-loop runs (0 to skip)')
-    p.add_argument('--modes', default='full,partial,none,no-explored',
-                   help='ablation modes: full, partial, none, no-explored')
-    p.add_argument('--max-subgoal-steps', type=int, default=40)
-    p.add_argument('--render-size', type=int, default=128)
-    p.add_argument('--threads', type=int, default=1)
-    p.add_argument('--out', default='', help='also write the JSON here')
-
-
 def _sample_args(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser('sample', help="write a checkpoint's fixed test sample")
     p.add_argument('--checkpoint', default=None)
@@ -74,44 +34,29 @@ def _sample_args(sub: argparse._SubParsersAction) -> None:
     p.add_argument('--segments', type=int, default=4)
 
 
-def _areas_args(sub: argparse._SubParsersAction) -> None:
-    p = sub.add_parser('areas', help="the masks of objects the experts act on (what close is)")
-    p.add_argument('--split', default='alfred_train')
-    p.add_argument('--trajectories', type=int, default=400)
-    p.add_argument('--out', default='src/amslam_exploration/amslam_exploration/checkpoints/'
-                   'close_areas.json')
-    p.add_argument('--alfred-data', default=None)
+MOVED = ('dataset', 'eval', 'areas', 'prior')
+"""Subcommands that run the simulator: now ``python -m amslam_learning.exploration <command>``."""
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(prog='python -m amslam_exploration.learning')
+    parser = argparse.ArgumentParser(
+        prog='python -m amslam_exploration.learning',
+        epilog=f'{", ".join(MOVED)}: moved to python -m amslam_learning.exploration')
     sub = parser.add_subparsers(dest='command', required=True)
-    _dataset_args(sub)
     _train_args(sub)
-    _prior_args(sub)
-    _eval_args(sub)
     _sample_args(sub)
-    _areas_args(sub)
     argv = list(sys.argv[1:] if argv is None else argv)
+    if argv and argv[0] in MOVED:
+        print(f'python -m amslam_exploration.learning {argv[0]}: moved (it runs the simulator); '
+              f'use: python -m amslam_learning.exploration {argv[0]}', file=sys.stderr)
+        return 2
     args = parser.parse_args(argv)
     args.argv = argv
-    if args.command == 'dataset':
-        from .dataset import main_dataset
-        return main_dataset(args)
     if args.command == 'train':
         from .training import main_train
         return main_train(args)
-    if args.command == 'eval':
-        from .offline_eval import main_eval
-        return main_eval(args)
     if args.command == 'sample':
         from .fixed_sample import main_sample
         return main_sample(args)
-    if args.command == 'areas':
-        from .close_areas import main_areas
-        return main_areas(args)
-    if args.command == 'prior':
-        from .location_prior import main_prior
-        return main_prior(args)
     parser.error(f'unknown command {args.command}')
     return 2

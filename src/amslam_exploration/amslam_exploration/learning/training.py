@@ -11,7 +11,7 @@ Each segment takes one of its trajectory's annotations at random per epoch (ALFR
 per trajectory). The ablations run on one model: during training the language is removed from a
 segment with ``p_no_language``, the next instruction with ``p_no_next``, and the explored area
 with ``p_no_explored`` (modality dropout), so that the switches of ``policy: multimodal`` turn a
-branch off at inference. Segments of :data:`~.dataset.SELECTION_FLOOR_PLANS` are held out to
+branch off at inference. Segments of :data:`~.segments.SELECTION_FLOOR_PLANS` are held out to
 choose the epoch (next-action accuracy).
 
 ``--budget-min``: every 10 optimiser steps the total number of steps is cut to what fits the
@@ -47,7 +47,7 @@ from amslam_exploration.multimodal.features import (
 from amslam_exploration.multimodal.model import Batch, ExplorationTransformer, ModelConfig
 from amslam_interaction.parsers.tokenizer import CLS_ID, SEP_ID, Vocabulary
 
-from .dataset import SELECTION_FLOOR_PLANS, load_shard, shard_paths
+from .segments import SELECTION_FLOOR_PLANS, load_shard, shard_paths
 
 
 @dataclass(frozen=True)

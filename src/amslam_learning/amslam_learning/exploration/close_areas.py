@@ -1,6 +1,6 @@
 """How large an object's mask is when the agent is close enough to act on it, from ALFRED's experts.
 
-    python -m amslam_exploration.learning areas [--trajectories 400]
+    python -m amslam_learning.exploration areas [--trajectories 400]
         [--out src/amslam_exploration/amslam_exploration/checkpoints/close_areas.json]
 
 The expert acts on every object from within reach (1.5 m), so the mask of its target in the
@@ -22,12 +22,11 @@ import numpy as np
 
 from amslam_common.progress import Progress
 from amslam_common.vocabulary import NAVIGATION_ACTIONS
+from amslam_exploration.learning.segments import SELECTION_FLOOR_PLANS
+from amslam_exploration.learning.training import git_commit
 from amslam_sim.alfred import replica as alfred_replica
 from amslam_sim.alfred.replay import select
 from amslam_sim.simulator import SimConfig, Simulator
-
-from .dataset import SELECTION_FLOOR_PLANS
-from .training import git_commit
 
 CAMERA_SIZE = 300
 
@@ -74,7 +73,7 @@ def main_areas(args: Any) -> int:
              for t, v in sorted(areas.items())}
     out = {'types': table, 'camera_px': CAMERA_SIZE, 'trajectories': used, 'split': args.split,
            'excluded_floor_plans': list(SELECTION_FLOOR_PLANS),
-           'command': 'python -m amslam_exploration.learning ' + ' '.join(args.argv),
+           'command': 'python -m amslam_learning.exploration ' + ' '.join(args.argv),
            'time_s': round(time.monotonic() - t0, 1), 'git_commit': git_commit()}
     path = Path(args.out)
     path.write_text(json.dumps(out, indent=1, sort_keys=True) + '\n')

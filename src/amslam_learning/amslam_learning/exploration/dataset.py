@@ -1,8 +1,8 @@
 """The exploration dataset: ALFRED's expert navigation replayed as exploration phases.
 
-    python -m amslam_exploration.learning dataset [--split alfred_train] [--trajectories 2000]
+    python -m amslam_learning.exploration dataset [--split alfred_train] [--trajectories 2000]
         [--out data/exploration] [--size 64] [--render-size 128] [--workers 2] [--seed 0]
-    python -m amslam_exploration.learning dataset --split alfred_dev_unseen --trajectories 245
+    python -m amslam_learning.exploration dataset --split alfred_dev_unseen --trajectories 245
 
 Every trajectory replays its expert's low-level actions in the replica (:mod:`amslam_sim.alfred`)
 as one exploration phase would see them (docs/exploration.md has the format):
@@ -24,7 +24,8 @@ as one exploration phase would see them (docs/exploration.md has the format):
 
 Recording stops at the first failed interaction (the scene would no longer be the expert's).
 Deterministic in (split, trajectory index, seed); shards are written atomically and the same
-command resumes. ALFRED's withheld splits are refused.
+command resumes. ALFRED's withheld splits are refused. The format (its constants and the shard
+reader the learners use) lives in :mod:`amslam_exploration.learning.segments`.
 """
 
 from __future__ import annotations
@@ -45,6 +46,14 @@ from amslam_common.map_frame import START_POSE, MapPose, WorldPose, world_to_map
 from amslam_common.progress import Progress, TextSink
 from amslam_common.vocabulary import NAVIGATION_ACTIONS
 from amslam_exploration.augmentation import ActionAugmenter, AugmentedAction
+from amslam_exploration.learning.segments import (
+    FORMAT_VERSION,
+    NAVIGATION,
+    SPLITS,
+    STREAM_ACTIONS,
+    STREAM_KINDS,
+    VIEW_HORIZONS,
+)
 from amslam_exploration.multimodal.features import (
     ACTION_INDEX,
     ACTIONS,
@@ -60,16 +69,6 @@ from amslam_sim.alfred.replay import select
 from amslam_sim.benchmark.registry import EpisodeSpec
 from amslam_sim.simulator import SimConfig, Simulator
 from amslam_sim.world.scene import Pose
-
-FORMAT_VERSION = 1
-SPLITS = ('alfred_train', 'alfred_valid_seen', 'alfred_dev_unseen')
-STREAM_ACTIONS: tuple[str, ...] = ('MoveAhead', 'RotateLeft', 'RotateRight', 'LookUp',
-                                   'LookDown', 'Stop')
-STREAM_KINDS: tuple[str, ...] = ('policy', 'spin', 'zigzag', 'initial')
-VIEW_HORIZONS = (15, 30, 45)
-NAVIGATION = 'GotoLocation'
-SELECTION_FLOOR_PLANS = ('FloorPlan15', 'FloorPlan215', 'FloorPlan315', 'FloorPlan415')
-"""Train floor plans held out of training for choosing checkpoints (one per room type)."""
 
 
 @dataclass(frozen=True)
@@ -432,27 +431,6 @@ def _done(index: dict[str, Any], entry: dict[str, Any], out: Path, bar: Progress
     bar.update(1, f"{totals['steps']} steps, {totals['bytes'] / 1e9:.2f} GB")
 
 
-@dataclass
-class Shard:
-    """One loaded shard: its arrays and the trajectories' metadata."""
-
-    arrays: dict[str, np.ndarray]
-    trajectories: list[dict[str, Any]]
-
-
-def load_shard(path: Path) -> Shard:
-    with np.load(path) as z:
-        arrays = {k: z[k] for k in z.files if k != 'trajectories'}
-        meta = json.loads(str(z['trajectories']))
-    return Shard(arrays, meta)
-
-
-def shard_paths(root: Path) -> list[Path]:
-    """The shard files of a rendered split folder, in order."""
-    index = json.loads((root / 'index.json').read_text())
-    return [root / name for name in sorted(index['shards'])]
-
-
 def main_dataset(args: Any) -> int:
     config = DatasetConfig(split=args.split, trajectories=args.trajectories, size=args.size,
                            render_size=args.render_size, seed=args.seed,
@@ -462,8 +440,8 @@ def main_dataset(args: Any) -> int:
     return 0
 
 
-__all__ = ['SELECTION_FLOOR_PLANS', 'DatasetConfig', 'Shard', 'load_shard', 'main_dataset',
-           'record_episode', 'render', 'shard_paths']
+__all__ = ['DatasetConfig', 'PhaseRecorder', 'main_dataset', 'record_episode', 'render',
+           'target_view', 'trajectory_annotations']
 
 if __name__ == '__main__':  # pragma: no cover
-    sys.exit('use: python -m amslam_exploration.learning dataset ...')
+    sys.exit('use: python -m amslam_learning.exploration dataset ...')

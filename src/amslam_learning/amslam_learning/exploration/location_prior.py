@@ -1,6 +1,6 @@
 """The semantic search's location prior, counted from ALFRED's train scenes (no language model).
 
-    python -m amslam_exploration.learning prior [--split alfred_train] [--scenes 1500]
+    python -m amslam_learning.exploration prior [--split alfred_train] [--scenes 1500]
         [--out src/amslam_exploration/amslam_exploration/checkpoints/location_prior.json]
 
 For a sample of train trajectories (spread evenly; the held-out selection floor plans and
@@ -26,12 +26,11 @@ from typing import Any
 
 from amslam_common.progress import Progress
 from amslam_common.vocabulary import LARGE_TYPES, STRUCTURE_TYPES, is_large, map_type
+from amslam_exploration.learning.segments import SELECTION_FLOOR_PLANS
+from amslam_exploration.learning.training import git_commit
 from amslam_sim.alfred import replica as alfred_replica
 from amslam_sim.alfred.replay import select
 from amslam_sim.world.scene import Scene
-
-from .dataset import SELECTION_FLOOR_PLANS
-from .training import git_commit
 
 
 def large_ancestor(scene: Scene, object_id: str) -> str | None:
@@ -109,7 +108,7 @@ def build(split: str = 'alfred_train', n_scenes: int = 1500, near_m: float = 1.0
 def main_prior(args: Any) -> int:
     t0 = time.monotonic()
     prior = build(args.split, args.scenes, args.near_m, args.alfred_data)
-    prior['command'] = 'python -m amslam_exploration.learning ' + ' '.join(args.argv)
+    prior['command'] = 'python -m amslam_learning.exploration ' + ' '.join(args.argv)
     prior['time_s'] = round(time.monotonic() - t0, 1)
     prior['git_commit'] = git_commit()
     out = Path(args.out)

@@ -1,6 +1,6 @@
 """Offline metrics of the multimodal exploration transformer on held-out navigation segments.
 
-    python -m amslam_exploration.learning eval [--checkpoint PT]
+    python -m amslam_learning.exploration eval [--checkpoint PT]
         [--data data/exploration/alfred_dev_unseen] [--split alfred_dev_unseen]
         [--trajectories 120] [--modes full,partial,none,no-explored] [--out FILE.json]
 
@@ -28,6 +28,8 @@ import numpy as np
 import torch
 
 from amslam_common.progress import Progress
+from amslam_exploration.learning.segments import NAVIGATION
+from amslam_exploration.learning.training import Modalities, evaluate, load_segments
 from amslam_exploration.multimodal import checkpoint
 from amslam_exploration.multimodal.features import ACTIONS, FRAME_HORIZON_DEG
 from amslam_exploration.multimodal.policy import MultimodalExplorationPolicy
@@ -39,7 +41,6 @@ from amslam_sim.alfred.replay import select
 from amslam_sim.simulator import SimConfig, Simulator
 
 from .dataset import PhaseRecorder, target_view, trajectory_annotations
-from .training import Modalities, evaluate, load_segments
 
 MODES = {'full': Modalities('full', True), 'partial': Modalities('partial', True),
          'none': Modalities('none', True), 'no-explored': Modalities('full', False)}
@@ -144,8 +145,6 @@ def closed_loop(policies: dict[str, MultimodalExplorationPolicy], split: str, n:
 
 
 def _replay(rec: PhaseRecorder, spec: Any) -> None:
-    from .dataset import NAVIGATION
-
     by_subgoal: dict[int, list[tuple[str, str]]] = {}
     for a in spec.task.expert_actions:
         by_subgoal.setdefault(a.subgoal_index, []).append((a.action, a.object_id))
@@ -179,7 +178,7 @@ def main_eval(args: Any) -> int:
                                          args.render_size, model.config.frame_size)
         out['closed_loop_trajectories'] = args.trajectories
     out['time_s'] = round(time.monotonic() - t0, 1)
-    out['command'] = 'python -m amslam_exploration.learning ' + ' '.join(args.argv)
+    out['command'] = 'python -m amslam_learning.exploration ' + ' '.join(args.argv)
     text = json.dumps(out, indent=1)
     if args.out:
         Path(args.out).write_text(text + '\n')

@@ -2,7 +2,8 @@
 
 **Patch metrics** (:func:`patch_metrics`): the split's pose groups (the perception dataset, 128 px
 frames resized like the training data) through the network; per-channel IoU and navigable
-accuracy (:mod:`.metrics`) on all 70 cells and on the cells some pixel sees.
+accuracy (:mod:`amslam_mapping.neural_predictor.metrics`) on all 70 cells and on the cells some
+pixel sees.
 
 **Aggregated maps** (:func:`map_metrics`): a task of the split is reset in the simulator (in
 process, 300 x 300 camera, the default varied appearance), the random exploration policy runs
@@ -18,7 +19,8 @@ all cells and on the cells some placed patch covered. The ORACLE predictor (grou
 and ids) is the upper bound of what a 10 x 7 patch per pose can give.
 
 This module is an evaluation tool: it imports the simulator and the exploration package (which
-itself depends on amslam_mapping), unlike the predictor the node loads.
+itself depends on amslam_mapping), unlike the predictor the node loads; hence it lives in
+amslam_learning, not amslam_mapping (``python -m amslam_learning.local_map eval|sample``).
 """
 
 from __future__ import annotations
@@ -36,16 +38,15 @@ import torch
 from amslam_common.map_frame import MapPose, WorldPose, world_to_map
 from amslam_common.progress import NullStream, Progress
 from amslam_common.vocabulary import MAP_CHANNELS, NAVIGABLE_CHANNEL
-
-from ..local_predictor import LOCAL_ANCHOR, LocalPredictor, OracleLocalPredictor
-from ..neural_slam import SemanticMap
-from ..observations import CameraFrame
-from ..pipeline import MappingPipeline
-from . import checkpoint
-from .data import load_groups, shard_paths
-from .metrics import THRESHOLD, IouCounts, PatchMetrics
-from .predictor import NeuralLocalPredictor
-from .training import predict_groups
+from amslam_mapping.local_predictor import LOCAL_ANCHOR, LocalPredictor, OracleLocalPredictor
+from amslam_mapping.neural_predictor import checkpoint
+from amslam_mapping.neural_predictor.data import load_groups, shard_paths
+from amslam_mapping.neural_predictor.metrics import THRESHOLD, IouCounts, PatchMetrics
+from amslam_mapping.neural_predictor.predictor import NeuralLocalPredictor
+from amslam_mapping.neural_predictor.training import predict_groups
+from amslam_mapping.neural_slam import SemanticMap
+from amslam_mapping.observations import CameraFrame
+from amslam_mapping.pipeline import MappingPipeline
 
 
 def patch_metrics(model: Any, split_dir: Path, cache: Path | None,
@@ -296,7 +297,7 @@ def map_metrics(model: Any, split: str, indices: list[int], max_steps: int,
 
 
 def evaluate_command(args: argparse.Namespace) -> dict[str, Any]:
-    """What ``eval`` prints (see :mod:`.cli`)."""
+    """What ``python -m amslam_learning.local_map eval`` prints (see :mod:`.cli`)."""
     device = torch.device(args.device)
     model = checkpoint.load(args.checkpoint or None, device)
     out: dict[str, Any] = {'checkpoint': str(checkpoint.resolve(args.checkpoint or None)),

@@ -1,4 +1,4 @@
-"""``python -m amslam_mapping.neural_predictor train|eval`` (see :mod:`.cli`)."""
+"""``python -m amslam_mapping.neural_predictor train`` (see :mod:`.cli`)."""
 
 import sys
 

@@ -1,17 +1,18 @@
-"""Command line: ``python -m amslam_mapping.neural_predictor train|eval``.
+"""Command line: ``python -m amslam_mapping.neural_predictor train``.
 
     train [--data data/perception] [--out CHECKPOINT.pt] [--device cpu|cuda] [--threads 1]
           [--cache data/neural_slam_cache] [--shards N] [--set key=value ...]
-    eval  [--checkpoint PATH] [--data data/perception] [--split alfred_dev_unseen]
-          [--tasks 8] [--stride 95] [--max-steps 500] [--drivers oracle[,neural]]
-          [--no-map] [--no-patch] [--fixed-sample] [--device cpu|cuda]
 
 ``train`` reads alfred_train's pose groups, holds out the validation floor plans
 (:func:`~.data.is_validation_floor_plan`) to choose the kept state, and writes the checkpoint
-with its sidecar JSON (default: the shipped ``checkpoints/local_map_cnn.pt``). ``eval`` prints
-one JSON object: the patch metrics on the split's pose groups and, unless ``--no-map``, the
-aggregated 37 x 37 maps after random explorations of a few of its tasks, for this predictor and
-the ORACLE one.
+with its sidecar JSON (default: the shipped ``checkpoints/local_map_cnn.pt``). It reads the
+rendered dataset only and runs no simulator, so it no longer records the fixed development
+sample: ``python -m amslam_learning.local_map sample --checkpoint CHECKPOINT.pt`` renders it
+and writes its figures into the sidecar (``fixed_sample``) afterwards.
+
+The figures measured in the simulator moved with it: ``eval`` is now
+``python -m amslam_learning.local_map eval`` (same options); given here it prints that and
+exits 2.
 """
 
 from __future__ import annotations
@@ -44,7 +45,6 @@ from .model import LocalMapNet, ModelConfig, count_parameters
 from .training import TrainSettings, fit
 
 TRAIN_SPLIT = 'alfred_train'
-EVAL_SPLIT = 'alfred_dev_unseen'
 DEFAULT_CACHE = Path('data/neural_slam_cache')
 
 
@@ -155,34 +155,9 @@ def train(args: argparse.Namespace) -> int:
                     'torch': torch.__version__, 'python': platform.python_version()},
         'git_commit': _git_commit(),
     }
-    if not args.no_fixed_sample:
-        sidecar['fixed_sample'] = _fixed_sample_metrics(model, result.state_dict, args.quiet)
-    sidecar['time']['total_s'] = round(time.time() - started, 1)
     checkpoint.save(args.out, model, result.state_dict, sidecar)
     print(json.dumps({'checkpoint': str(args.out), 'kept': sidecar['kept'],
                       'time': sidecar['time']}, indent=1))
-    return 0
-
-
-def _fixed_sample_metrics(model: LocalMapNet, state_dict: dict[str, torch.Tensor],
-                          quiet: bool) -> dict[str, Any]:
-    """The kept state's patch metrics on the fixed alfred_dev_unseen sample (reported in the
-    sidecar and checked by the test; never used to choose anything)."""
-    from .evaluation import fixed_sample, fixed_sample_metrics
-    from .predictor import NeuralLocalPredictor
-
-    if not quiet:
-        print('rendering the fixed development sample', file=sys.stderr)
-    model.load_state_dict(state_dict)
-    return fixed_sample_metrics(NeuralLocalPredictor(model.cpu().eval(), threads=None),
-                                fixed_sample())
-
-
-def evaluate(args: argparse.Namespace) -> int:
-    from .evaluation import evaluate_command
-
-    torch.set_num_threads(args.threads)
-    print(json.dumps(evaluate_command(args), indent=1))
     return 0
 
 
@@ -191,38 +166,30 @@ def parser() -> argparse.ArgumentParser:
                                 description=__doc__.split('\n\n')[0])
     sub = p.add_subparsers(dest='command', required=True)
     t = sub.add_parser('train', help='train the local-map CNN')
-    e = sub.add_parser('eval', help='patch and aggregated-map metrics (JSON)')
-    for c in (t, e):
-        c.add_argument('--data', type=Path, default=Path('data/perception'),
-                       help='the perception dataset folder')
-        c.add_argument('--cache', type=Path, default=DEFAULT_CACHE,
-                       help='resized pose groups are cached here')
-        c.add_argument('--no-cache', action='store_true')
-        c.add_argument('--device', default='cpu', choices=('cpu', 'cuda'))
-        c.add_argument('--threads', type=int, default=1,
-                       help='torch threads (1: the machine is shared)')
-        c.add_argument('--shards', type=int, default=None, help='only the first N shards')
-        c.add_argument('--quiet', action='store_true', help='no progress bars')
+    t.add_argument('--data', type=Path, default=Path('data/perception'),
+                   help='the perception dataset folder')
+    t.add_argument('--cache', type=Path, default=DEFAULT_CACHE,
+                   help='resized pose groups are cached here')
+    t.add_argument('--no-cache', action='store_true')
+    t.add_argument('--device', default='cpu', choices=('cpu', 'cuda'))
+    t.add_argument('--threads', type=int, default=1,
+                   help='torch threads (1: the machine is shared)')
+    t.add_argument('--shards', type=int, default=None, help='only the first N shards')
+    t.add_argument('--quiet', action='store_true', help='no progress bars')
     t.add_argument('--out', type=Path, default=checkpoint.DEFAULT_CHECKPOINT)
-    t.add_argument('--no-fixed-sample', action='store_true',
-                   help='skip the fixed alfred_dev_unseen sample of the sidecar')
     t.add_argument('--set', action='append', default=[], metavar='KEY=VALUE',
                    help='a TrainSettings field, or model.<field> of ModelConfig')
-    e.add_argument('--checkpoint', default='', help="'' = the shipped checkpoint")
-    e.add_argument('--split', default=EVAL_SPLIT)
-    e.add_argument('--tasks', type=int, default=8, help='explorations for the map metrics')
-    e.add_argument('--stride', type=int, default=95, help='task index stride over the split')
-    e.add_argument('--max-steps', type=int, default=500, help='exploration budget per task')
-    e.add_argument('--no-map', action='store_true', help='patch metrics only')
-    e.add_argument('--no-patch', action='store_true', help='map metrics only')
-    e.add_argument('--fixed-sample', action='store_true',
-                   help='also the fixed 300 px sample the sidecar cites')
-    e.add_argument('--drivers', default='oracle',
-                   help="whose map drives the explorations: 'oracle' (both predictors map the "
-                        "same frames), 'neural' (closed loop) or 'oracle,neural'")
     return p
 
 
+MOVED = {'eval': 'python -m amslam_learning.local_map eval'}
+"""Subcommands that run the simulator, and where they are now."""
+
+
 def main(argv: Sequence[str] | None = None) -> int:
-    args = parser().parse_args(argv)
-    return train(args) if args.command == 'train' else evaluate(args)
+    argv = list(sys.argv[1:] if argv is None else argv)
+    if argv and argv[0] in MOVED:
+        print(f'python -m amslam_mapping.neural_predictor {argv[0]}: moved (it runs the '
+              f'simulator); use: {MOVED[argv[0]]} (same options)', file=sys.stderr)
+        return 2
+    return train(parser().parse_args(argv))

@@ -23,7 +23,7 @@ from pathlib import Path
 
 import numpy as np
 
-from amslam_sim.tools.perception_dataset import load_shard
+from amslam_common.perception_shards import load_shard
 
 from .frames import resize_rgb, slot_of
 

@@ -32,6 +32,7 @@ from typing import Any
 import numpy as np
 
 from amslam_common.objects import TYPE_NAMES
+from amslam_common.perception_shards import Shard, load_shard
 from amslam_common.progress import NullStream, Progress
 from amslam_common.vocabulary import MAP_CHANNELS
 from amslam_sim.alfred import replica as alfred_replica
@@ -188,33 +189,6 @@ def _run(jobs: list[Any], workers: int) -> Iterator[dict[str, Any]]:
         yield from pool.imap_unordered(render_shard, jobs)
 
 
-@dataclass
-class Shard:
-    """One shard read back: the arrays by name (docs/perception_dataset.md) and the
-    trajectories' metadata (``trajectories``: list of dicts with ``instances``)."""
-
-    arrays: dict[str, np.ndarray]
-    trajectories: list[dict[str, Any]]
-
-    def types(self, frame: int) -> np.ndarray:
-        """int16 [S, S]: the type index (``index.json`` ``types``) of every pixel of a frame."""
-        group = int(self.arrays['frame_group'][frame])
-        table = self.trajectories[int(self.arrays['group_trajectory'][group])]['instances']
-        ids = self.arrays['ids'][frame]
-        lut = np.zeros(int(ids.max()) + 1, dtype=np.int16)
-        for iid, (_, _, type_index) in table.items():
-            if int(iid) < len(lut):
-                lut[int(iid)] = type_index
-        return lut[ids]
-
-
-def load_shard(path: Path) -> Shard:
-    with np.load(path) as data:
-        arrays = {k: data[k] for k in data.files if k != 'trajectories'}
-        meta = json.loads(str(data['trajectories']))
-    return Shard(arrays, meta)
-
-
 def _parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(prog='python -m amslam_sim.tools.perception_dataset',
                                 description=__doc__.split('\n\n')[0])
@@ -255,6 +229,8 @@ def main(argv: list[str] | None = None) -> int:
                       'seconds': index['seconds']}, indent=2))
     return 0
 
+
+__all__ = ['DatasetConfig', 'Shard', 'load_shard', 'main', 'render']
 
 if __name__ == '__main__':
     sys.exit(main())

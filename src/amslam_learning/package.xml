@@ -1,0 +1,22 @@
+<?xml version="1.0"?>
+<?xml-model href="http://download.ros.org/schema/package_format3.xsd" schematypens="http://www.w3.org/2001/XMLSchema"?>
+<package format="3">
+  <name>amslam_learning</name>
+  <version>0.1.0</version>
+  <description>The simulator side of the learning pipeline: the commands that render datasets from the ALFRED replica or run models in the simulator (no nodes).</description>
+  <maintainer email="amslam-dev@users.noreply.github.com">amslam developers</maintainer>
+  <license>Apache-2.0</license>
+
+  <exec_depend>amslam_sim</exec_depend>
+  <exec_depend>amslam_common</exec_depend>
+  <exec_depend>amslam_mapping</exec_depend>
+  <exec_depend>amslam_exploration</exec_depend>
+  <exec_depend>python3-numpy</exec_depend>
+  <exec_depend>python3-torch</exec_depend>
+
+  <test_depend>python3-pytest</test_depend>
+
+  <export>
+    <build_type>ament_python</build_type>
+  </export>
+</package>
