@@ -9,7 +9,8 @@ from pathlib import Path
 
 import pytest
 
-from amslam_interaction.parsers import checkpoint, cli, data, evaluation, labels, load_parsers
+from amslam_interaction.parsers import alfred_data as data
+from amslam_interaction.parsers import checkpoint, cli, evaluation, labels, load_parsers
 from amslam_interaction.parsers.evaluation import METRIC_KEYS, LearnedPredictor, evaluate
 from amslam_sim.alfred import data as alfred_data
 

@@ -9,7 +9,8 @@ from pathlib import Path
 
 import pytest
 
-from amslam_interaction.parsers import data, labels
+from amslam_interaction.parsers import alfred_data as data
+from amslam_interaction.parsers import labels
 from amslam_interaction.parsers.tokenizer import OBJECT_NAMES, camel_words
 from amslam_sim.alfred import data as alfred_data
 

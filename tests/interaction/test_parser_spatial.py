@@ -4,8 +4,9 @@ from __future__ import annotations
 
 import pytest
 
-from amslam_interaction.parsers import labels, spatial
-from amslam_interaction.parsers.spatial import Receptacle, standing_on
+from amslam_interaction.parsers import alfred_spatial as spatial
+from amslam_interaction.parsers import labels
+from amslam_interaction.parsers.alfred_spatial import Receptacle, standing_on
 from amslam_sim.alfred import data as alfred_data
 
 needs_data = pytest.mark.skipif(not alfred_data.has_data(), reason='ALFRED data directory missing')

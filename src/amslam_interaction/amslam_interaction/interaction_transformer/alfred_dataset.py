@@ -16,7 +16,8 @@ the subgoal in progress is dropped.
 
 Deterministic in (split, trajectory index, seed); shards are written atomically and the same
 command resumes. ALFRED's withheld splits are refused; alfred_dev_unseen may be recorded for the
-offline figures, never for training or choosing.
+offline figures, never for training or choosing. The learner reads the shards with
+:mod:`.shards` (no simulator).
 """
 
 from __future__ import annotations
@@ -280,24 +281,3 @@ def _done(index: dict[str, Any], entry: dict[str, Any], out: Path, bar: Progress
     totals = index['totals']
     bar.update(1, f"{totals['records']} subgoals, {totals['steps']} steps, "
                   f"{totals['bytes'] / 1e6:.0f} MB")
-
-
-@dataclass
-class Shard:
-    """One loaded shard: its arrays and the records' metadata."""
-
-    arrays: dict[str, np.ndarray]
-    records: list[dict[str, Any]]
-
-
-def load_shard(path: Path) -> Shard:
-    with np.load(path) as z:
-        arrays = {k: z[k] for k in z.files if k != 'records'}
-        meta = json.loads(str(z['records']))
-    return Shard(arrays, meta)
-
-
-def shard_paths(root: Path) -> list[Path]:
-    """The shard files of a rendered split folder, in order."""
-    index = json.loads((root / 'index.json').read_text())
-    return [root / name for name in sorted(index['shards'])]

@@ -70,7 +70,7 @@ from amslam_sim.session import EpisodeSession, SessionError
 from amslam_sim.simulator import SimConfig, Snapshot
 from amslam_sim.world.scene import Scene
 
-from .dataset import NAVIGATION, SPLITS
+from .alfred_dataset import NAVIGATION, SPLITS
 
 SUBGOAL_COLUMNS: dict[str, str] = {
     'ToggleObject': 'Toggle', 'PickupObject': 'Pickup', 'CoolObject': 'Cool',

@@ -13,7 +13,7 @@ from .features import FRAME_SIZE
 
 
 def _dataset(args: argparse.Namespace) -> int:
-    from .dataset import DatasetConfig, render
+    from .alfred_dataset import DatasetConfig, render
 
     config = DatasetConfig(split=args.split, trajectories=args.trajectories, size=args.size,
                            seed=args.seed, shard_trajectories=args.shard_trajectories)
@@ -36,7 +36,7 @@ def _train(args: argparse.Namespace) -> int:
 
 
 def _eval(args: argparse.Namespace) -> int:
-    from .subgoal_eval import main_eval
+    from .alfred_subgoal_eval import main_eval
 
     return main_eval(args)
 

@@ -14,8 +14,8 @@ import torch
 from amslam_common.progress import NullStream, Progress
 from amslam_interaction.parsers.tokenizer import Vocabulary
 
-from .dataset import load_shard, shard_paths
 from .features import END_INDEX, NO_TYPE, START, encode_language
+from .shards import load_shard, shard_paths
 
 
 @dataclass

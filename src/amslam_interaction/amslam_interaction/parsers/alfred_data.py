@@ -1,15 +1,17 @@
-"""Reading trajectories for the parsers: ALFRED splits by name, or any ``.jsonl.gz`` file.
+"""Reading ALFRED's trajectories for training and evaluating the parsers and the task reader:
+splits by name, or any ``.jsonl.gz`` file.
 
 Splits go through ``amslam_sim.alfred.data`` (which holds the held-out floor plans out of
-``alfred_train``). ``--data FILE`` reads a file in the same format directly. ``first_trajectories``
-reads only the first few trajectories of a split, skipping the JSON parse of the lines it does not
-need, for fast tests.
+``alfred_train``; :func:`constants` and :func:`held_out_floor_plans` pass its answers on, so the
+command lines reach the simulator's data reader through this module only). ``--data FILE`` reads
+a file in the same format directly. ``first_trajectories`` reads only the first few trajectories
+of a split, skipping the JSON parse of the lines it does not need, for fast tests. The hashes
+(``file_sha256``, ``examples_sha256``) are in :mod:`.hashing`.
 """
 
 from __future__ import annotations
 
 import gzip
-import hashlib
 import json
 import re
 from collections.abc import Iterator
@@ -18,6 +20,8 @@ from pathlib import Path
 from typing import Any
 
 from amslam_sim.alfred import data as alfred_data
+
+from .hashing import file_sha256
 
 Trajectory = dict[str, Any]
 _FLOOR_PLAN = re.compile(r'"floor_plan"\s*:\s*"([^"]+)"')
@@ -78,24 +82,6 @@ def first_trajectories(split: str, count: int, directory: str | None = None
     return tuple(out)
 
 
-def file_sha256(path: str | Path) -> str:
-    """SHA-256 of a file's bytes."""
-    digest = hashlib.sha256()
-    with open(path, 'rb') as stream:
-        for block in iter(lambda: stream.read(1 << 20), b''):
-            digest.update(block)
-    return digest.hexdigest()
-
-
-def examples_sha256(rows: list[Any]) -> str:
-    """SHA-256 of a list of example dataclasses (their repr), to pin what a model was trained on."""
-    digest = hashlib.sha256()
-    for row in rows:
-        digest.update(repr(row).encode('utf-8'))
-        digest.update(b'\n')
-    return digest.hexdigest()
-
-
 def source_description(split: str | None, data: str | Path | None,
                        directory: str | None = None) -> dict[str, str]:
     """Which file a split or data file comes from, with its hash (for sidecars and reports)."""
@@ -106,3 +92,13 @@ def source_description(split: str | None, data: str | Path | None,
         file = 'train' if name in ('train', 'dev_unseen') else name
         path = alfred_data.data_dir(directory) / f'{file}.jsonl.gz'
     return {'file': str(path), 'sha256': file_sha256(path)}
+
+
+def constants(directory: str | None = None) -> dict[str, Any]:
+    """ALFRED's object lists and tables (constants.json)."""
+    return alfred_data.constants(directory)
+
+
+def held_out_floor_plans(directory: str | None = None) -> frozenset[str]:
+    """The four train floor plans reserved as the unseen-scene development split."""
+    return alfred_data.held_out_floor_plans(directory)

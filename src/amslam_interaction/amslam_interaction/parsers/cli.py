@@ -22,10 +22,10 @@ from typing import Any
 
 import torch
 
-from amslam_sim.alfred import data as alfred_data
-
-from . import checkpoint, data, evaluation
+from . import alfred_data, checkpoint, evaluation
+from .alfred_spatial import floor_plan_object_types
 from .baseline import KeywordParser
+from .hashing import examples_sha256
 from .inference import LoadedParser, load_parsers
 from .labels import (
     DEFAULT_RULES,
@@ -36,7 +36,6 @@ from .labels import (
     target_examples,
 )
 from .model import ParserConfig
-from .spatial import floor_plan_object_types
 from .tokenizer import Vocabulary
 from .training import Task, TrainSettings, fit, subgoal_task, target_task
 
@@ -94,7 +93,7 @@ def _git_commit() -> str | None:
 
 def fixed_sample(rules: TargetRules = DEFAULT_RULES) -> tuple[list[Any], list[Any]]:
     """Subgoal and target examples of the fixed development sample the shipped metrics cite."""
-    trajs = data.first_trajectories(FIXED_SAMPLE_SPLIT, FIXED_SAMPLE_TRAJECTORIES)
+    trajs = alfred_data.first_trajectories(FIXED_SAMPLE_SPLIT, FIXED_SAMPLE_TRAJECTORIES)
     return subgoal_examples(trajs), target_examples(trajs, rules)
 
 
@@ -133,7 +132,7 @@ def _train_one(task: Task, train_rows: list[Any], dev_rows: list[Any], sample_ro
     shipped = LoadedParser(model, vocab, task.step_names, {}, task.uses_next)
     sidecar = {
         **provenance,
-        'data': {**provenance['data'], 'train_examples_sha256': data.examples_sha256(train_rows),
+        'data': {**provenance['data'], 'train_examples_sha256': examples_sha256(train_rows),
                  'n_train_examples': len(train_rows)},
         'training': info,
         'metrics': {
@@ -153,10 +152,10 @@ def _train_one(task: Task, train_rows: list[Any], dev_rows: list[Any], sample_ro
 def train(args: argparse.Namespace) -> dict[str, Any]:
     out = Path(args.out) if args.out else checkpoint.DEFAULT_DIR
     t0 = time.monotonic()
-    train_trajs = data.load(split=TRAIN_SPLIT)
+    train_trajs = alfred_data.load(split=TRAIN_SPLIT)
     if args.limit:
         train_trajs = train_trajs[:args.limit]
-    dev_trajs = data.load(split=DEV_SPLIT)
+    dev_trajs = alfred_data.load(split=DEV_SPLIT)
     print(f'loaded {len(train_trajs)} train and {len(dev_trajs)} dev trajectories '
           f'in {time.monotonic() - t0:.1f}s', file=sys.stderr)
     sub_train = subgoal_examples(train_trajs)
@@ -171,7 +170,7 @@ def train(args: argparse.Namespace) -> dict[str, Any]:
                  'held_out_floor_plans': sorted(alfred_data.held_out_floor_plans()),
                  'train_trajectories': len(train_trajs),
                  **{f'source_{k}': v
-                    for k, v in data.source_description(TRAIN_SPLIT, None).items()}},
+                    for k, v in alfred_data.source_description(TRAIN_SPLIT, None).items()}},
         'vocab_min_count': VOCAB_MIN_COUNT,
     }
     results = {}
@@ -190,7 +189,7 @@ def train(args: argparse.Namespace) -> dict[str, Any]:
 
 def evaluate(args: argparse.Namespace) -> dict[str, Any]:
     t0 = time.monotonic()
-    trajs = data.load(split=args.split, data=args.data)
+    trajs = alfred_data.load(split=args.split, data=args.data)
     parser = load_parsers(args.checkpoint_dir)
     # by default, the rules the target parser was trained with (recorded in its sidecar)
     rules = LABEL_RULES[args.labels] if args.labels else rules_of(parser.target.meta)

@@ -59,7 +59,7 @@ class TargetRules:
     """Which of the container rules apply (the defaults are the shipped labels).
 
     ``spatial_containers``: a pickup (or a slice) whose plan names no receptacle gets the one the
-    object stands on by the spatial rule of :mod:`.spatial` instead of ``None``.
+    object stands on by the spatial rule of :mod:`.alfred_spatial` instead of ``None``.
     ``movable_receptacle_containers``: a PutObject into a movable receptacle (Bowl, Plate, ...)
     gets where that receptacle stands as its container (the first shipped labels), instead of the
     brief's "PutObject: no container".
@@ -165,8 +165,8 @@ def navigation_target(plan: list[Subgoal], i: int, rules: TargetRules = DEFAULT_
                       where: Locator | None = None) -> tuple[str, str]:
     """(target, container) for the GotoLocation ``plan[i]``, from the subgoal after it.
 
-    ``where`` is used by ``rules.spatial_containers`` (see :func:`.spatial.locator`); without it
-    that rule does nothing.
+    ``where`` is used by ``rules.spatial_containers`` (see :func:`.alfred_spatial.locator`);
+    without it that rule does nothing.
     """
     if _action(plan[i]) != NAVIGATION:
         raise ValueError(f'subgoal {i} is {_action(plan[i])}, not {NAVIGATION}')
@@ -230,7 +230,7 @@ def target_examples(trajs: Iterable[Trajectory], rules: TargetRules = DEFAULT_RU
     ``directory``: the ALFRED data directory whose layouts the spatial rule reads (default: the
     one :mod:`amslam_sim.alfred.data` finds).
     """
-    from .spatial import locator  # reads the floor plans' receptacles from the data directory
+    from .alfred_spatial import locator  # reads the floor plans' receptacles (the data directory)
 
     out: list[TargetExample] = []
     for traj in trajs:

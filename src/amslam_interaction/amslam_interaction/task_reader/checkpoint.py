@@ -18,7 +18,7 @@ from typing import Any
 import torch
 
 from ..parsers import checkpoint as parser_checkpoint
-from ..parsers.data import file_sha256
+from ..parsers.hashing import file_sha256
 from ..parsers.inference import InstructionParser, load_parsers
 from ..parsers.tokenizer import Vocabulary
 from .constraints import Constraints

@@ -22,9 +22,7 @@ from typing import Any
 
 import torch
 
-from amslam_sim.alfred import data as alfred_data
-
-from ..parsers import data
+from ..parsers import alfred_data
 from ..parsers.cli import _git_commit
 from ..parsers.inference import load_parsers
 from ..parsers.tokenizer import Vocabulary
@@ -80,7 +78,7 @@ def fixed_sample(reader: TaskReader, tasks: Sequence[GoldTask]) -> dict[str, Any
 def train(args: argparse.Namespace) -> dict[str, Any]:
     start = time.monotonic()
     torch.set_num_threads(args.threads)
-    trajs = data.load(split=TRAIN_SPLIT)
+    trajs = alfred_data.load(split=TRAIN_SPLIT)
     if args.limit:
         trajs = trajs[::max(1, len(trajs) // args.limit)]
     fit, tune = split_fit_tune(trajs)
@@ -113,7 +111,7 @@ def train(args: argparse.Namespace) -> dict[str, Any]:
                  'tune_tasks': len(tasks), 'limit': args.limit,
                  'never_read': 'alfred_dev_unseen, ALFRED valid_unseen and test',
                  **{f'source_{k}': v for k, v in
-                    data.source_description(TRAIN_SPLIT, None).items()}},
+                    alfred_data.source_description(TRAIN_SPLIT, None).items()}},
         'parsers': {'directory': str(args.parsers_dir or 'shipped'),
                     'sha256': checkpoint.parser_hashes(args.parsers_dir)},
         'template_coverage': coverage,
@@ -134,7 +132,7 @@ def train(args: argparse.Namespace) -> dict[str, Any]:
 
 def evaluate(args: argparse.Namespace) -> dict[str, Any]:
     start = time.monotonic()
-    trajs = data.load(split=args.split, data=args.data)
+    trajs = alfred_data.load(split=args.split, data=args.data)
     parser = load_parsers(args.parsers_dir)
     reader = checkpoint.load_task_reader(args.checkpoint_dir, parser)
     tasks = gold_tasks(trajs)

@@ -45,7 +45,7 @@ class GoldTask:
 def gold_tasks(trajs: Sequence[Mapping[str, Any]], rules: TargetRules = DEFAULT_RULES,
                directory: str | None = None) -> list[GoldTask]:
     """Every aligned annotation of the trajectories as a task with its labels."""
-    from ..parsers.spatial import locator
+    from ..parsers.alfred_spatial import locator
 
     out = []
     for traj in trajs:

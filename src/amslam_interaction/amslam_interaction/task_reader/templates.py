@@ -34,7 +34,7 @@ from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
-from amslam_sim.alfred.coords import object_type
+from amslam_common.alfred_ids import object_type
 
 from ..parsers.labels import NAVIGATION, NO_CONTAINER
 

@@ -69,7 +69,7 @@ def split_fit_tune(trajs: Sequence[Trajectory]) -> tuple[list[Trajectory], list[
 
 def plan_labels(traj: Trajectory, directory: str | None = None) -> dict[int, tuple[str, str]]:
     """The target parser's labels of a trajectory's navigations (the shipped rules)."""
-    from ..parsers.spatial import locator
+    from ..parsers.alfred_spatial import locator
 
     plan = subgoals(traj)
     where = locator(traj, directory)

@@ -8,33 +8,22 @@ TeleportFull ``y`` minus :data:`AGENT_Y_ABOVE_FLOOR`). Grid cell ``(i, j) = (rou
 round(Z / 0.25))``.
 
 objectIds have the form ``Type|x|y|z`` (AI2-THOR position, metres); parts of an object add a
-fifth field: ``Sink|x|y|z|SinkBasin`` is a SinkBasin, ``Apple|x|y|z|AppleSliced_2`` a slice.
+fifth field: ``Sink|x|y|z|SinkBasin`` is a SinkBasin, ``Apple|x|y|z|AppleSliced_2`` a slice
+(:func:`object_type`, from :mod:`amslam_common.alfred_ids`).
 """
 
 from __future__ import annotations
 
-import re
 from collections.abc import Iterator, Mapping
 from dataclasses import dataclass
 from typing import Any
 
+from amslam_common.alfred_ids import object_type as object_type  # re-exported
 from amslam_sim.world.geometry import GRID_M, heading
 
 AGENT_Y_ABOVE_FLOOR = 0.9009992  # AI2-THOR's agent y on a floor at height 0 (measured: mode)
-_PIECE = re.compile(r'^(?P<type>[A-Za-z]+?)(_\d+)?$')
 
 Vec3 = tuple[float, float, float]
-
-
-def object_type(object_id: str) -> str:
-    """The object type named by an objectId (``Sink|..|SinkBasin`` -> ``SinkBasin``,
-    ``Apple|..|AppleSliced_2`` -> ``AppleSliced``)."""
-    parts = object_id.split('|')
-    if len(parts) > 4:
-        match = _PIECE.match(parts[4])
-        if match:
-            return match.group('type')
-    return parts[0]
 
 
 def thor_position(object_id: str) -> Vec3:
