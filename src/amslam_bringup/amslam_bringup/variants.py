@@ -110,6 +110,23 @@ _LEARNED_EXPLORE = (
                      _MULTIMODAL + ' + semantic search', policy='multimodal-search'),
 )
 
+# Learned perception: the segmenter (detector, interaction masks) and the Neural SLAM local-map
+# CNN from RGB alone; the simulator publishes no ground truth and no oracle service is called.
+_LEARNED_PERCEPTION = Variant(
+    'learned-perception',
+    'learned perception (segmenter + Neural SLAM local-map CNN), random exploration, the '
+    'planner, the rule interaction decomposition with learned masks; run it with --subgoals '
+    'parser or task for an agent without ground truth',
+    _merge({'sim_node': {'publish_ground_truth': False},
+            'mapping_node': {'local_predictor': 'neural', 'detector': 'learned'},
+            'exploration_node': {'policy': 'random'},
+            'execution_node': {'mask_source': 'learned'}}),
+    {'perception': 'learned (segmenter + Neural SLAM local-map CNN, RGB only)',
+     'exploration': 'random (paper appendix, Ablation I)',
+     'navigation': 'planner (waypoints + Dijkstra + horizon search) on the learned map',
+     'interaction': "rules (ALFRED's per-type decomposition, reads no ground truth with learned "
+                    "subgoals) with the learned segmenter's masks"})
+
 VARIANTS: dict[str, Variant] = {v.name: v for v in (
     _gt_nav('gt-nav', 'Table 1 row 1: expert navigation, oracle interaction'),
     _gt_nav('gt-nav-rand-horizon', 'Table 1: expert navigation to a random final horizon',
@@ -132,6 +149,7 @@ VARIANTS: dict[str, Variant] = {v.name: v for v in (
                     'reading (no fallback on its next readings when the map has no sign of it)',
                     execution={'use_parser_alternatives': False}),
     *_LEARNED_EXPLORE,
+    _LEARNED_PERCEPTION,
 )}
 DEFAULT_VARIANT = 'oracle-random-explore'
 SUBGOAL_SOURCES = ('oracle', 'parser', 'task')
