@@ -99,3 +99,18 @@ def test_the_state_stream_is_required() -> None:
 
     with pytest.raises(ValueError, match='state'):
         FrameSync(('rgb',), needs_tables=False)
+
+
+def test_the_commands_kept_do_not_grow_over_episodes() -> None:
+    sync = FrameSync(('rgb', 'state'), needs_tables=False)
+    stamp, seq = 0, 0
+    for _ in range(5):  # five episodes of 40 commanded steps each, one graph, no reset
+        stamp += 1
+        frame(sync, stamp, State(0, command_seq=seq))
+        for step in range(1, 41):
+            seq, stamp = seq + 1, stamp + 1
+            sync.add_command(seq, 'MoveAhead', injected=step % 3 == 0)
+            frame(sync, stamp, State(step, command_seq=seq, last_action='MoveAhead'))
+        marks = [f.marks_explored for f in sync.release()]
+        assert len(marks) == 41 and sum(marks) == 1 + 40 - 13
+        assert len(sync._commands) == 0

@@ -149,8 +149,10 @@ class FrameSync:
         world = WorldPose(float(state.x), float(state.y), int(state.rotation))
         had_start = self.episode.start is not None
         new_episode = self.episode.update(int(state.step_count), world)
-        if new_episode:
+        if new_episode:  # the commands of earlier episodes are never asked for again
             self._seq_used.clear()
+            first = int(state.command_seq)
+            self._commands = {s: c for s, c in self._commands.items() if s >= first}
             self._start_key = group.stamp
         frame = ReleasedFrame(group.stamp, group.items, new_episode, new_episode and had_start)
         if self.episode.start is None:
@@ -174,7 +176,7 @@ class FrameSync:
         if seq <= 0 or seq in self._seq_used:
             return False
         self._seq_used.add(seq)
-        action, by_policy = self._commands.get(seq, ('', False))
+        action, by_policy = self._commands.pop(seq, ('', False))
         return by_policy and action == state.last_action
 
 
