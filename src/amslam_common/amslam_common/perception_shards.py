@@ -15,6 +15,9 @@ from typing import Any
 
 import numpy as np
 
+RENDER_COMMAND = 'python -m amslam_sim.tools.perception_dataset render'
+"""The command that writes the dataset (docs/perception_dataset.md), for the readers' errors."""
+
 
 @dataclass
 class Shard:

@@ -31,6 +31,7 @@ from typing import Any
 
 import torch
 
+from amslam_common.perception_shards import RENDER_COMMAND
 from amslam_common.progress import NullStream, Progress
 
 from . import checkpoint
@@ -107,7 +108,7 @@ def _load(split_dir: Path, cache: Path | None, config: ModelConfig, shards: int 
     paths = shard_paths(split_dir, shards)
     if not paths:
         raise SystemExit(f'no finished shards in {split_dir} (render the perception dataset: '
-                         'python -m amslam_sim.tools.perception_dataset render)')
+                         f'{RENDER_COMMAND})')
     bar = Progress(len(paths), f'reading {split_dir.name}',
                    stream=NullStream() if quiet else None)
     groups = load_groups(paths, cache / split_dir.name if cache else None, config.image_size,

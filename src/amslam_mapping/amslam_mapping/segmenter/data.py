@@ -26,6 +26,7 @@ from typing import Any
 
 import numpy as np
 
+from amslam_common.perception_shards import RENDER_COMMAND
 from amslam_common.progress import NullStream, Progress, TextSink
 
 from .classes import BOUNDARY_BIT, CLASS_INDEX, INSTANCE_CLASSES, N_CLASSES
@@ -69,7 +70,7 @@ def read_index(dataset: Path) -> dict[str, Any]:
     path = Path(dataset) / 'index.json'
     if not path.is_file():
         raise FileNotFoundError(f'{path} not found: render the dataset first '
-                                '(python -m amslam_sim.tools.perception_dataset render)')
+                                f'({RENDER_COMMAND})')
     return dict(json.loads(path.read_text()))
 
 
