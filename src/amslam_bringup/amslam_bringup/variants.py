@@ -67,6 +67,24 @@ def _gt_nav(name: str, description: str, **execution: object) -> Variant:
     return Variant(name, description, overrides, parts)
 
 
+_TRANSFORMER = ('transformer (the learned object interaction transformer: the instruction, the '
+                'frames and the past actions -> the next action and its object type)')
+
+
+def _gt_nav_transformer(name: str, description: str, oracle_masks: bool = False,
+                        **execution: object) -> Variant:
+    """Expert navigation, then the object interaction transformer one action at a time (no
+    expert re-navigation after a failed subgoal), masks from the learned segmenter or ORACLE."""
+    base = _gt_nav(name, description, interaction_policy='transformer',
+                   mask_source='oracle' if oracle_masks else 'learned',
+                   expert_renavigation=False, **execution)
+    parts = {**base.parts, 'interaction': _TRANSFORMER,
+             'masks': ('oracle (ground-truth masks of the predicted type)' if oracle_masks
+                       else "learned (the segmenter's most confident instance of the predicted "
+                       'type)')}
+    return Variant(name, description, base.overrides, parts)
+
+
 def _oracle_explore(name: str, description: str, planner: dict[str, object] | None = None,
                     execution: dict[str, object] | None = None) -> Variant:
     overrides = _merge(_ORACLE_PERCEPTION,
@@ -133,6 +151,18 @@ VARIANTS: dict[str, Variant] = {v.name: v for v in (
             expert_random_horizon=True),
     _gt_nav('gt-nav-rand-displacement', 'Table 1: expert navigation to a pose moved +-1 cell',
             expert_displacement_cells=1),
+    _gt_nav_transformer('gt-nav-interaction-transformer',
+                        'Table 1 with the learned interaction: expert navigation, the object '
+                        "interaction transformer with the segmenter's masks"),
+    _gt_nav_transformer('gt-nav-interaction-transformer-rand-horizon',
+                        'Table 1: gt-nav-interaction-transformer, expert navigation to a random '
+                        'final horizon', expert_random_horizon=True),
+    _gt_nav_transformer('gt-nav-interaction-transformer-rand-displacement',
+                        'Table 1: gt-nav-interaction-transformer, expert navigation to a pose '
+                        'moved +-1 cell', expert_displacement_cells=1),
+    _gt_nav_transformer('gt-nav-interaction-transformer-oracle-masks',
+                        'gt-nav-interaction-transformer with ORACLE ground-truth masks (the '
+                        "transformer's actions and types alone)", oracle_masks=True),
     _oracle_explore('oracle-random-explore',
                     'random exploration (Ablation I) and the planner, the baseline of the '
                     "exploration and perception rows"),
