@@ -31,10 +31,10 @@ def round_trip_float16(model: torch.nn.Module) -> None:
 
 
 def paths(path: str | Path | None) -> tuple[Path, Path]:
-    """(weights, sidecar) of a checkpoint given as its ``.pt`` file, a folder, or None / ''
-    (the shipped one)."""
+    """(weights, sidecar) of a checkpoint given as its ``.pt`` file, a folder (any other path),
+    or None / '' (the shipped one)."""
     p = Path(path) if path else DEFAULT_DIR / f'{NAME}.pt'
-    if p.is_dir():
+    if p.is_dir() or p.suffix != '.pt':  # a folder, made by save() if need be
         p = p / f'{NAME}.pt'
     return p, p.with_suffix('.json')
 

@@ -269,6 +269,7 @@ def train_command(data_root: Path, out: Path, settings: TrainSettings,
                   limit_shards: int | None = None) -> dict[str, Any]:
     """``train``: read ``data_root``, train, write the checkpoint (float16), its fixed sample
     and its sidecar under ``out``; the sidecar's summary."""
+    import datetime
     import hashlib
     import json
     import sys
@@ -305,6 +306,11 @@ def train_command(data_root: Path, out: Path, settings: TrainSettings,
         'settings': asdict(settings), 'steps': result.steps,
         'train_minutes': round(result.seconds / 60, 2), 'load_minutes': round(load_s / 60, 2),
         'history': result.history, 'best': result.best, 'held_out_float16': shipped,
+        'seed': settings.seed,
+        'metrics': {'selection': result.best, 'held_out_float16': shipped},
+        'time': {'train_s': round(result.seconds, 1), 'load_s': round(load_s, 1),
+                 'finished_utc': datetime.datetime.now(datetime.UTC).strftime(
+                     '%Y-%m-%dT%H:%M:%SZ')},
         'parameters': sum(p.numel() for p in result.model.parameters()),
     }
     result.model.cpu()
