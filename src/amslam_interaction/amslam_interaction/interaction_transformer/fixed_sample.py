@@ -46,7 +46,9 @@ def read_sample(path: Path) -> Batch:
 
 @torch.inference_mode()
 def answers(model: InteractionTransformer, batch: Batch) -> dict[str, Any]:
-    """Predicted actions and types (padding dropped), their accuracy and the logits' sums."""
+    """Predicted actions and types (padding dropped), their accuracy and the logits' sums
+    (in eval mode: no dropout)."""
+    model.eval()
     actions, types = model(batch.words, batch.frames, batch.prev_action, batch.prev_type,
                            batch.steps)
     steps = batch.steps

@@ -118,7 +118,14 @@ class InteractionTransformer(nn.Module):
         device = words.device
         lang = self.word(words) + self.word_pos(torch.arange(n_words, device=device))
         lang = lang + self.modality.weight[0]
-        pix = self.frames(frames.reshape(b * n_steps, *frames.shape[2:]))
+        flat = frames.reshape(b * n_steps, *frames.shape[2:])
+        real = steps.reshape(-1)
+        if bool(real.all()) or not bool(real.any()):
+            pix = self.frames(flat)
+        else:  # the CNN sees the real steps only (padding is most frames of a mixed batch)
+            seen = self.frames(flat[real])
+            pix = seen.new_zeros(b * n_steps, seen.shape[-1])
+            pix[real] = seen
         step = (pix.reshape(b, n_steps, -1) + self.prev_action(prev_action)
                 + self.prev_type(prev_type)
                 + self.step_pos(torch.arange(n_steps, device=device)) + self.modality.weight[1])

@@ -134,6 +134,7 @@ def score(model: InteractionTransformer, data: Subgoals, vocab: Vocabulary,
     """Teacher-forced metrics on every (record, instruction) pair: ``action`` (step accuracy),
     ``type`` (type accuracy at acting steps), ``subgoal`` (every step's action and type right),
     and ``subgoal`` by subgoal type; ``n`` examples."""
+    was_training = model.training
     model.eval()
     examples = data.examples()
     hits: dict[str, list[float]] = defaultdict(list)
@@ -150,7 +151,7 @@ def score(model: InteractionTransformer, data: Subgoals, vocab: Vocabulary,
         hits['subgoal'] += whole
         for r, ok in zip(batch.record, whole, strict=True):
             hits['subgoal/' + data.meta[r]['type']].append(ok)
-    model.train()
+    model.train(was_training)  # the mode it came in (the shipped model stays in eval)
     out: dict[str, Any] = {'action': 0.0, 'type': 0.0, 'subgoal': 0.0}
     out.update({key: round(float(np.mean(v)), 4) for key, v in sorted(hits.items())})
     out['n'] = len(examples)
