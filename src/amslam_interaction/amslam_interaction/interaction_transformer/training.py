@@ -280,6 +280,7 @@ def train_command(data_root: Path, out: Path, settings: TrainSettings,
     from .fixed_sample import answers, sample_batch, sample_path, write_sample
 
     t_load = time.monotonic()
+    index_text = (data_root / 'index.json').read_text()  # the shards as they were read
     data = load_subgoals(data_root, limit_shards)
     train_data, held_out = data.split_by_floor_plan(HELD_OUT_FLOOR_PLANS)
     if not len(held_out) or not len(train_data):
@@ -291,7 +292,6 @@ def train_command(data_root: Path, out: Path, settings: TrainSettings,
     checkpoint.round_trip_float16(result.model)
     device = torch.device(settings.device)
     shipped = score(result.model, held_out, result.vocab, device)
-    index_text = (data_root / 'index.json').read_text()
     index = json.loads(index_text)
     weights, _side = checkpoint.paths(out)
     batch = sample_batch(held_out, result.vocab)
