@@ -102,6 +102,14 @@ def tail(path: Path, lines: int = 15) -> str:
     return '\n'.join(text.splitlines()[-lines:])
 
 
+NODE_MALLOC = {'MALLOC_MMAP_THRESHOLD_': '131072', 'MALLOC_ARENA_MAX': '2'}
+"""glibc settings of every node process (set unless the environment has them): blocks of 128 KB
+and more (a 300 x 300 image is 270 KB) are mapped and unmapped, not carved out of the heap, and
+2 malloc arenas instead of 8 per core for the DDS threads. With glibc's defaults the mapping
+node's resident memory grew 28 % over 66 episodes of one graph, still rising; with these, no node
+grew more than 4 % over 100 (docs/evaluation.md, endurance)."""
+
+
 class GraphLauncher:
     """Owns the node processes of one graph."""
 
@@ -114,6 +122,8 @@ class GraphLauncher:
         self.log_dir.mkdir(parents=True, exist_ok=True)
         self.env = child_environment(domain_id)
         self.env.setdefault('PYTHONUNBUFFERED', '1')
+        for key, value in NODE_MALLOC.items():
+            self.env.setdefault(key, value)
         self._children: dict[str, _Child] = {}
         self._stopping = threading.Event()
         self._lock = threading.Lock()
