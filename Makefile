@@ -61,9 +61,9 @@ episode: venv
 test: venv
 	@$(BIN)/python -m pytest -q
 
-# Unit tests of the cores: no node processes, no ALFRED data (under a minute).
+# Unit tests of the cores: no node processes, no ALFRED data, no slow ones (under a minute).
 test-fast: venv
-	@$(BIN)/python -m pytest -q -m "not graph and not data"
+	@$(BIN)/python -m pytest -q -m "not graph and not data and not slow"
 
 # What CI checks before the tests: lint, types, the fast tests.
 check: lint typecheck test-fast

@@ -6,12 +6,15 @@ from __future__ import annotations
 import subprocess
 import sys
 
+import pytest
+
 RUNTIME = ('amslam_exploration.policy', 'amslam_exploration.phase', 'amslam_exploration.driver',
            'amslam_exploration.semantic_search', 'amslam_exploration.combined',
            'amslam_exploration.subgoals', 'amslam_exploration.multimodal.policy',
            'amslam_exploration.random_exploration')
 
 
+@pytest.mark.slow
 def test_runtime_modules_do_not_import_the_simulator() -> None:
     code = ('import sys\n' + ''.join(f'import {m}\n' for m in RUNTIME)
             + "print(sorted(m for m in sys.modules if m.startswith('amslam_sim')))")

@@ -82,6 +82,7 @@ def _measured() -> tuple[dict, dict]:
 
 
 @needs_data
+@pytest.mark.slow
 def test_shipped_parsers_reproduce_their_fixed_sample_metrics() -> None:
     subs, tgts = _sample()
     assert len(subs) > 500 and len(tgts) > 200

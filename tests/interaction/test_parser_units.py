@@ -170,6 +170,7 @@ class _Row:
         self.text, self.is_navigation, self.subgoal_type = text, nav, kind
 
 
+@pytest.mark.slow
 def test_fit_learns_a_small_task_and_keeps_the_best_epoch() -> None:
     rows = [_Row(f'walk to the {w}', True, 'GotoLocation') for w in ('sink', 'fridge', 'desk')]
     rows += [_Row(f'pick up the {w}', False, 'PickupObject') for w in ('apple', 'mug', 'pen')]

@@ -31,6 +31,7 @@ def test_files_and_sidecar(sidecar) -> None:
     assert len(sidecar['templates']['bank']) > 50
 
 
+@pytest.mark.slow
 def test_fixed_sample_is_reproduced(sidecar) -> None:
     if parser_hashes() != sidecar['parsers']['sha256']:
         pytest.fail('the shipped parsers are not the ones this task reader was tuned with: '

@@ -59,6 +59,7 @@ def test_detector_parameter_and_choices() -> None:
     assert MappingParameters().detector_checkpoint == ''
 
 
+@pytest.mark.slow
 def test_the_segmenter_is_loaded_only_when_the_learned_parts_are_chosen() -> None:
     code = ('import sys, amslam_mapping.detector, amslam_interaction.parts, '
             'amslam_interaction.execution_node; print("torch" in sys.modules); '

@@ -7,7 +7,10 @@ import json
 import subprocess
 import sys
 
+import pytest
 
+
+@pytest.mark.slow
 def test_expert_cli_runs_the_expert_from_the_start_state() -> None:
     for mode in ('replan', 'replay'):
         out = subprocess.run([sys.executable, '-m', 'amslam_sim.tools.expert', '--split',

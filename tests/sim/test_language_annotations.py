@@ -19,6 +19,8 @@ from amslam_sim.language.lexicon import NAMES, SLICE_NAMES, names, plural
 from amslam_sim.language.spatial_hints import bearing, route
 from amslam_sim.world.scene import Pose
 
+pytestmark = pytest.mark.slow
+
 
 @pytest.fixture(scope='module')
 def generated() -> list:

@@ -20,6 +20,8 @@ from amslam_sim.tasks.provider import TASKS_PER_SCENE, ProceduralTasks, scene_of
 
 SPLIT_NAMES = ('train', 'valid_seen', 'valid_unseen', 'test_unseen')
 
+pytestmark = pytest.mark.slow
+
 
 def digest(task) -> str:  # type: ignore[no-untyped-def]
     return hashlib.sha256(json.dumps(asdict(task), sort_keys=True).encode()).hexdigest()

@@ -74,6 +74,7 @@ def test_seed_and_valid_seen_change_the_arrangement_not_the_layout(index: int) -
     assert _small(train) != _small(seeded) and _small(train) != _small(seen)
 
 
+@pytest.mark.slow
 def test_unseen_layouts_never_appear_in_train() -> None:
     train = {scene('train', i).layout_signature() for i in range(108)}
     assert len(train) == 108

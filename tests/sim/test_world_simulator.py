@@ -202,6 +202,7 @@ def test_metadata_and_interaction_poses() -> None:
     assert sim.step('PickupObject', mask_of(sim, apple.object_id)).success
 
 
+@pytest.mark.slow
 def test_bench_prints_the_figures(capsys) -> None:
     import json
 
