@@ -36,6 +36,9 @@ DEFAULT_VARIANTS = ('oracle-random-explore',)
 # (variant, subgoal source) of the learned agents; add each as it lands.
 LEARNED_VARIANTS: tuple[tuple[str, str], ...] = (
     ('oracle-random-explore', 'parser'),   # the learned subgoal and target parsers
+    ('oracle-random-explore', 'task'),     # the learned task reader
+    ('multimodal-explore', 'oracle'),      # the multimodal exploration transformer
+    ('learned-perception', 'parser'),      # segmenter + local-map CNN, no ground truth
 )
 
 
