@@ -12,6 +12,7 @@ import subprocess
 import sys
 import threading
 import time
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import IO, Any
@@ -119,7 +120,7 @@ def worker_cpus(workers: int, available: set[int] | frozenset[int], pin: str = '
     return tuple(frozenset(cores[i * share:(i + 1) * share]) for i in range(workers))
 
 
-def _child_setup(cpus: frozenset[int] | None) -> Any:
+def _child_setup(cpus: frozenset[int] | None) -> Callable[[], None]:
     """The worker child's preexec: the parent-death signal and its CPUs (its nodes inherit
     them)."""
     from amslam_bringup.launcher import _set_parent_death_signal as set_signal
