@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field, replace
 
 import numpy as np
@@ -103,7 +103,8 @@ class FakeMasks(MaskSource):
         self.robot, self.areas = robot, areas
         self.queries: list[tuple[str, str, int]] = []
 
-    def mask(self, object_type: str, prefer_object_id: str = '') -> Detection | None:
+    def mask(self, object_type: str, prefer_object_id: str = '',
+             exclude_object_ids: Sequence[str] = ()) -> Detection | None:
         h = self.robot.state().horizon
         self.queries.append((object_type, prefer_object_id, h))
         area = self.areas.get(object_type, {}).get(h, 0)
@@ -301,7 +302,8 @@ class PositionMasks(MaskSource):
         self.robot, self.visible = robot, visible
         self.queries: list[tuple[str, str]] = []
 
-    def mask(self, object_type: str, prefer_object_id: str = '') -> Detection | None:
+    def mask(self, object_type: str, prefer_object_id: str = '',
+             exclude_object_ids: Sequence[str] = ()) -> Detection | None:
         self.queries.append((object_type, prefer_object_id))
         if not self.visible(object_type, self.robot):
             self.last_message = f'no {object_type} visible'

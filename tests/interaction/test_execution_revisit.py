@@ -94,9 +94,24 @@ def test_with_the_planner_a_reading_out_of_view_is_navigated_to() -> None:
     assert [c[0] for c in robot.plan_calls] == ['Knife', 'ButterKnife']
 
 
-def test_no_revisit_when_the_first_action_was_sent_and_failed() -> None:
-    # a Knife is in view but the pickup fails (too far, say): the reading is not what failed
-    robot = FakeRobot(expert=EXPERT, interact=lambda action, kind, h, r: action != 'PickupObject')
+def test_a_first_action_refused_revisits_the_reading() -> None:
+    # a Knife is in view but its pickup fails (too far, say): nothing in the world changed, so
+    # the next reading in view is taken
+    robot = FakeRobot(expert=EXPERT, interact=lambda action, kind, h, r: kind != 'Knife')
     result = phase(robot, {'Knife': {30: 40}, 'ButterKnife': {30: 40}},
                    navigation='expert').run(knife_task()[:2])
-    assert 'revisited' not in result.log[1] and 'failed' in result.log[1]
+    assert 'PickupObject Knife failed' in result.log[1]
+    assert 'revisited the reading: ButterKnife in view' in result.log[1]
+    assert result.subgoals_completed == 2 and robot.s.failure_count == 1
+
+
+def test_no_revisit_after_the_first_action_succeeded() -> None:
+    # the fridge opened, the apple was not taken: the world changed, the reading stays
+    robot = FakeRobot(expert=EXPERT, interact=lambda action, kind, h, r: action != 'PickupObject')
+    sgs = [Subgoal(0, 'GotoLocation', 'Apple', 'Fridge', source='task',
+                   alternatives=(('Tomato', 'Fridge'),)),
+           Subgoal(1, 'PickupObject', 'Apple', 'Fridge', source='task')]
+    result = phase(robot, {'Fridge': {30: 60}, 'Apple': {30: 20}, 'Tomato': {30: 20}},
+                   navigation='expert').run(sgs)
+    assert 'OpenObject' in robot.actions and 'revisited' not in result.log[1]
+    assert 'failed at PickupObject Apple' in result.log[1]

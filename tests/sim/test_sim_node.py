@@ -186,6 +186,10 @@ def test_oracle_services_answer_and_refuse(sim: Client) -> None:
     masks = sim.node.create_client(GetObjectMask, '/sim/gt/object_mask')
     found = sim.call(masks, GetObjectMask.Request(object_type=target))
     assert found.success and found.area > 0 and found.mask.encoding == 'mono8'
+    other = sim.call(masks, GetObjectMask.Request(object_type=target,
+                                                  exclude_object_ids=[found.object_id]))
+    assert (other.success and other.object_id != found.object_id) or (
+        not other.success and f"no other '{target}'" in other.message), other.message
     missing = sim.call(masks, GetObjectMask.Request(object_type='Spaceship'))
     assert not missing.success and 'Spaceship' in missing.message
     bad = sim.call(expert, ExpertNavigation.Request(subgoal_index=99))

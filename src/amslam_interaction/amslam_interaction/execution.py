@@ -30,9 +30,13 @@ For every subgoal in order:
   one fails (or no mask is to be had), the agent backtracks to the next horizon of h*, h*+15,
   h*-15 (clipped) and goes on from the failed action (3 tries in all; the current horizon first
   when it is one of them).
-- **Revisiting the reading** (``revisit_readings``): when an interaction fails because its first
-  action's object is in view at none of the horizons tried (no mask: nothing was sent, nothing
-  in the world changed) and the navigation before it carries
+- **Another instance** (``instance_retries``): an action the simulator refuses for its mask (a
+  ``bad interact mask``: the instance under it is out of reach, or is not one the action can
+  take) is tried again at once with the mask of another instance of the same type in view (the
+  mask source passes over the instances already tried), at most ``instance_retries`` more.
+- **Revisiting the reading** (``revisit_readings``): when an interaction fails at its first
+  action (its object is in view at none of the horizons tried, or every instance in view was
+  refused: nothing in the world changed) and the navigation before it carries
   other (target, container) readings, the phase chooses the first of them that the agent's
   observations show: its first action's mask is to be had at one of the horizons tried (a
   Knife was read, a ButterKnife lies there); with ``navigation='planner'``, a reading not in
@@ -77,6 +81,8 @@ from .interaction_policy import (
 from .subgoal_source import Subgoal
 
 HORIZON_UNKNOWN = -1000
+BAD_MASK = 'bad interact mask'
+"""How the simulator's message of an action refused for its mask begins."""
 NAVIGATIONS = ('planner', 'expert')
 HORIZON_STRATEGIES = ('search', 'random')
 DONE, FAILURES, STEPS, ERROR = 'done', 'failures', 'steps', 'error'
@@ -200,6 +206,7 @@ class ExecutionConfig:
     use_parser_alternatives: bool = True
     revisit_readings: bool = True
     max_reading_revisits: int = 2
+    instance_retries: int = 2
     expert_renavigation: bool = True
     max_policy_steps: int = 12
 
@@ -214,8 +221,8 @@ class ExecutionConfig:
             raise ValueError('expert_displacement_cells must be >= 0')
         if self.max_steps < 1 or self.max_failures < 1 or self.max_replans < 0:
             raise ValueError('max_steps and max_failures must be >= 1, max_replans >= 0')
-        if self.max_reading_revisits < 0:
-            raise ValueError('max_reading_revisits must be >= 0')
+        if self.max_reading_revisits < 0 or self.instance_retries < 0:
+            raise ValueError('max_reading_revisits and instance_retries must be >= 0')
         if self.max_policy_steps < 1:
             raise ValueError('max_policy_steps must be >= 1')
 
@@ -274,7 +281,6 @@ class ExecutionPhase:
         self._blocked: list[tuple[int, int, int]] = []
         self._last_action = ''
         self._renamed: dict[str, str] = {}
-        self._unseen_first = True  # no mask of the current interaction was had yet
 
     # -- the phase ------------------------------------------------------------------------------
     def run(self, subgoals: Sequence[Subgoal], episode_key: Sequence[int] = ()) -> ExecutionResult:
@@ -508,11 +514,10 @@ class ExecutionPhase:
         return tries
 
     def _interact(self, sg: Subgoal) -> bool:
-        self._unseen_first = True
         ok, done = self._interact_once(sg)
         revisits = 0
         closed_loop = isinstance(self.policy, ClosedLoopPolicy)  # reads no target: no revisit
-        while (not ok and done == 0 and self._unseen_first and self.config.revisit_readings
+        while (not ok and done == 0 and self.config.revisit_readings
                and not closed_loop
                and revisits < self.config.max_reading_revisits):
             reading = self._revisit(sg)
@@ -520,7 +525,6 @@ class ExecutionPhase:
                 break
             revisits += 1
             sg = self._reread(self._with_names(sg), *reading)
-            self._unseen_first = True
             ok, done = self._interact_once(sg)
         return ok
 
@@ -718,16 +722,25 @@ class ExecutionPhase:
         return len(steps)
 
     def _try_step(self, st: InteractionStep, ctx: InteractionContext, horizon: int) -> bool:
-        det = self.masks.mask(st.object_type, st.object_id or (ctx.held_id if st.reacquire
-                                                               else ''))
-        if det is None:
-            self._note(f'h {horizon}: no {st.object_type} mask ({self.masks.last_message})')
-            return False
-        self._unseen_first = False  # an action was sent: what failed was not the reading
-        out = self._step(st.action, det.mask)
-        if not out.success:
+        """Execute ``st`` with its type's mask; refused for the mask, with another instance's
+        (``instance_retries``)."""
+        prefer = st.object_id or (ctx.held_id if st.reacquire else '')
+        tried: list[str] = []
+        while True:
+            det = (self.masks.mask(st.object_type, prefer, tuple(tried)) if tried
+                   else self.masks.mask(st.object_type, prefer))
+            if det is None:
+                self._note(f"h {horizon}: no {'other ' if tried else ''}{st.object_type} mask "
+                           f'({self.masks.last_message})')
+                return False
+            out = self._step(st.action, det.mask)
+            if out.success:
+                return True
             self._note(f'h {horizon}: {st} failed: {out.message}')
-        return out.success
+            if (not out.message.startswith(BAD_MASK) or det.object_id is None
+                    or len(tried) >= self.config.instance_retries):
+                return False
+            tried.append(det.object_id)
 
     def _renavigate(self, step: InteractionStep, ctx: InteractionContext) -> bool:
         """ORACLE (expert navigation only): the expert's route from the current state to where

@@ -140,6 +140,9 @@ class ExecutionParameters:
     revisit_readings: bool = param(
         True, 'when an interaction fails at its first action, take the next reading of the '
         'navigation target that the observations (or, with the planner, the map) show')
+    instance_retries: int = param(
+        2, "how many other instances of a type in view an action refused for its mask ('bad "
+        "interact mask') is tried with (0: none)", low=0)
     service_timeout_s: float = param(10.0, 'seconds each service call may take', low=0.1)
     state_wait_s: float = param(5.0, 'seconds a run waits for the first agent state', low=0.0)
 
@@ -280,7 +283,8 @@ class ExecutionNode(Node):
             expert_random_horizon=p.expert_random_horizon, horizon_strategy=p.horizon_strategy,
             seed=p.seed, max_steps=p.max_steps, max_failures=p.max_failures,
             use_parser_alternatives=p.use_parser_alternatives,
-            revisit_readings=p.revisit_readings, expert_renavigation=p.expert_renavigation)
+            revisit_readings=p.revisit_readings, instance_retries=p.instance_retries,
+            expert_renavigation=p.expert_renavigation)
         self.state_wait_s = p.state_wait_s
         self._cv = threading.Condition()
         self._episode = EpisodeStart()
@@ -352,9 +356,11 @@ class ExecutionNode(Node):
         return self.calls(ParseTask, PARSE_TASK,
                           ParseTask.Request(goal_text=goal_text, instructions=instructions))
 
-    def fetch_oracle_mask(self, object_type: str, prefer_object_id: str) -> MaskReply:
+    def fetch_oracle_mask(self, object_type: str, prefer_object_id: str,
+                          exclude_object_ids: Sequence[str] = ()) -> MaskReply:
         reply = self.calls(GetObjectMask, GT_OBJECT_MASK, GetObjectMask.Request(
-            object_type=object_type, prefer_object_id=prefer_object_id))
+            object_type=object_type, prefer_object_id=prefer_object_id,
+            exclude_object_ids=list(exclude_object_ids)))
         if not reply.success:
             return MaskReply(False, reply.message)
         try:

@@ -20,8 +20,9 @@ of the type (``/sim/gt/object_mask``).
 from __future__ import annotations
 
 from abc import ABC, abstractmethod
-from collections.abc import Callable, Iterable
+from collections.abc import Callable, Iterable, Sequence
 from dataclasses import dataclass
+from typing import Protocol
 
 import numpy as np
 
@@ -245,6 +246,13 @@ class MaskReply:
     mask: np.ndarray | None = None
 
 
+class MaskFetch(Protocol):
+    """``fetch(object_type, prefer_object_id, exclude_object_ids) -> MaskReply``."""
+
+    def __call__(self, object_type: str, prefer_object_id: str,
+                 exclude_object_ids: Sequence[str] = ()) -> MaskReply: ...
+
+
 class MaskSource(ABC):
     """Masks of object types in the current view (a detector, or the simulator's oracle)."""
 
@@ -254,8 +262,10 @@ class MaskSource(ABC):
         self.last_message = ''
 
     @abstractmethod
-    def mask(self, object_type: str, prefer_object_id: str = '') -> Detection | None:
-        """The best mask of ``object_type`` now (None if not visible; see ``last_message``)."""
+    def mask(self, object_type: str, prefer_object_id: str = '',
+             exclude_object_ids: Sequence[str] = ()) -> Detection | None:
+        """The best mask of ``object_type`` now, never one of the instances
+        ``exclude_object_ids`` (None if not visible; see ``last_message``)."""
 
     def detect(self, object_types: Iterable[str]) -> list[Detection]:
         """One detection per visible type (for the horizon search)."""
@@ -271,17 +281,19 @@ class OracleMaskSource(MaskSource):
     """ORACLE: ground-truth instance masks (``/sim/gt/object_mask``), confidence 1.
 
     Args:
-        fetch: ``fetch(object_type, prefer_object_id) -> MaskReply``.
+        fetch: ``fetch(object_type, prefer_object_id[, exclude_object_ids]) -> MaskReply``.
     """
 
     name = 'oracle'
 
-    def __init__(self, fetch: Callable[[str, str], MaskReply]) -> None:
+    def __init__(self, fetch: MaskFetch) -> None:
         super().__init__()
         self.fetch = fetch
 
-    def mask(self, object_type: str, prefer_object_id: str = '') -> Detection | None:
-        reply = self.fetch(object_type, prefer_object_id)
+    def mask(self, object_type: str, prefer_object_id: str = '',
+             exclude_object_ids: Sequence[str] = ()) -> Detection | None:
+        reply = (self.fetch(object_type, prefer_object_id, tuple(exclude_object_ids))
+                 if exclude_object_ids else self.fetch(object_type, prefer_object_id))
         self.last_message = reply.message
         if not reply.success or reply.mask is None or not reply.mask.any():
             return None

@@ -6,12 +6,15 @@ whatever the number of types asked about) and the instance of that type (map ali
 Sink finds SinkBasin) with the best score is returned: its confidence, less a penalty growing
 with the distance of its centroid from the image centre (the agent faces what the waypoint was
 chosen for). Instances below :data:`MIN_CONFIDENCE` are never returned. The planned instance id
-(``prefer_object_id``) is ground truth and is ignored: nothing here reads the simulator.
+(``prefer_object_id``) is ground truth and is ignored: nothing here reads the simulator. Each
+detection of a frame is named ``segment:<stamp>:<k>``, so that an instance an interaction failed
+on (``exclude_object_ids``) is passed over on that frame.
 """
 
 from __future__ import annotations
 
-from collections.abc import Callable, Iterable
+from collections.abc import Callable, Iterable, Sequence
+from dataclasses import replace
 from typing import Any
 
 import numpy as np
@@ -43,12 +46,16 @@ def centre_distance(mask: np.ndarray) -> float:
 
 def pick_instance(detections: Iterable[Detection], object_type: str,
                   min_confidence: float = MIN_CONFIDENCE,
-                  centre_weight: float = CENTRE_WEIGHT) -> Detection | None:
+                  centre_weight: float = CENTRE_WEIGHT,
+                  exclude_object_ids: Sequence[str] = ()) -> Detection | None:
     """The detection of ``object_type`` with the best ``confidence - centre_weight * distance``
-    among those of at least ``min_confidence`` (None if there is none)."""
+    among those of at least ``min_confidence`` and not named in ``exclude_object_ids`` (None
+    if there is none)."""
     best, best_score = None, -np.inf
     for det in detections:
         if not matches_target(det.object_type, object_type) or det.confidence < min_confidence:
+            continue
+        if det.object_id is not None and det.object_id in exclude_object_ids:
             continue
         score = det.confidence - centre_weight * centre_distance(det.mask)
         if score > best_score:
@@ -80,15 +87,17 @@ class LearnedMaskSource(MaskSource):
             return None
         stamp, rgb = frame
         if stamp != self._stamp:
-            self._detections = self.detector(rgb)
+            self._detections = [replace(d, object_id=f'segment:{stamp}:{k}')
+                                for k, d in enumerate(self.detector(rgb))]
             self._stamp = stamp
         return self._detections
 
-    def mask(self, object_type: str, prefer_object_id: str = '') -> Detection | None:
+    def mask(self, object_type: str, prefer_object_id: str = '',
+             exclude_object_ids: Sequence[str] = ()) -> Detection | None:
         detections = self._current()
         if detections is None:
             return None
-        det = pick_instance(detections, object_type)
+        det = pick_instance(detections, object_type, exclude_object_ids=exclude_object_ids)
         if det is None:
             seen = sorted({d.object_type for d in detections})
             self.last_message = (f'segmenter: no {object_type} of confidence >= '

@@ -10,6 +10,7 @@ configuration has no client of an ORACLE service. Adding a learned part is one c
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from typing import Any, Protocol
 
 from amslam_common.registry import Registry
@@ -48,8 +49,10 @@ class ExecutionWiring(Protocol):
     def parse_task(self, goal_text: str, instructions: list[str]) -> Any:
         """The reply of /amslam/parse_task for a task's goal text and instructions."""
 
-    def fetch_oracle_mask(self, object_type: str, prefer_object_id: str) -> MaskReply:
-        """ORACLE: the ground-truth mask of a type in the current frame."""
+    def fetch_oracle_mask(self, object_type: str, prefer_object_id: str,
+                          exclude_object_ids: Sequence[str] = ()) -> MaskReply:
+        """ORACLE: the ground-truth mask of a type in the current frame (never one of
+        ``exclude_object_ids``)."""
 
     def latest_image(self) -> tuple[int, Any] | None:
         """The newest /camera/image_raw frame of the current step, ``(stamp_ns, uint8 [H, W,

@@ -8,6 +8,7 @@ succeeds or raises :class:`SessionError` with a message, leaving the episode as 
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -88,12 +89,14 @@ class EpisodeSession:
     def gt_subgoals(self) -> tuple[SubgoalSpec, ...]:
         return self._require_task().subgoals
 
-    def gt_object_mask(self, object_type: str, prefer_object_id: str = '') -> ObjectMask:
+    def gt_object_mask(self, object_type: str, prefer_object_id: str = '',
+                       exclude_object_ids: Sequence[str] = ()) -> ObjectMask:
         """The mask of ``prefer_object_id`` if visible, else of the largest visible instance of
-        ``object_type`` in the current frame."""
+        ``object_type`` in the current frame; never one of ``exclude_object_ids``."""
         self._require_task()
         scene = self.sim.scene
-        if prefer_object_id:
+        excluded = set(exclude_object_ids)
+        if prefer_object_id and prefer_object_id not in excluded:
             if prefer_object_id not in scene.objects:
                 raise SessionError(f"unknown objectId '{prefer_object_id}'")
             mask = self.sim.object_mask(prefer_object_id)
@@ -104,11 +107,14 @@ class EpisodeSession:
             raise SessionError(f"no object of type '{object_type}' in this scene")
         best: ObjectMask | None = None
         for object_id in candidates:
+            if object_id in excluded:
+                continue
             mask = self.sim.object_mask(object_id)
             if mask.any() and (best is None or mask.sum() > best.area):
                 best = ObjectMask(object_id, mask)
         if best is None:
-            raise SessionError(f"no '{object_type}' is visible in the current frame")
+            other = ' other' if excluded & set(candidates) else ''
+            raise SessionError(f"no{other} '{object_type}' is visible in the current frame")
         return best
 
     def expert_navigation(self, subgoal_index: int, displacement_cells: int,

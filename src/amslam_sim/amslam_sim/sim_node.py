@@ -221,7 +221,8 @@ class SimNode(Node):
     def on_object_mask(self, request: GetObjectMask.Request,
                        response: GetObjectMask.Response) -> GetObjectMask.Response:
         try:
-            found = self.session.gt_object_mask(request.object_type, request.prefer_object_id)
+            found = self.session.gt_object_mask(request.object_type, request.prefer_object_id,
+                                                tuple(request.exclude_object_ids))
         except SessionError as error:
             response.success, response.message = False, str(error)
             return response

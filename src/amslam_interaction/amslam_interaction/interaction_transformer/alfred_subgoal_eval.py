@@ -36,7 +36,7 @@ import argparse
 import json
 import time
 from collections import defaultdict
-from collections.abc import Callable
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -56,6 +56,7 @@ from amslam_interaction.execution import (
 )
 from amslam_interaction.interaction_policy import (
     InteractionPolicy,
+    MaskFetch,
     MaskReply,
     MaskSource,
     OracleInteractionPolicy,
@@ -129,11 +130,12 @@ class SimRobot(Robot):
         return world_to_map(WorldPose(x, y, rotation), self.start)
 
 
-def oracle_mask_fetch(session: EpisodeSession) -> Callable[[str, str], MaskReply]:
+def oracle_mask_fetch(session: EpisodeSession) -> MaskFetch:
     """ORACLE ``/sim/gt/object_mask`` in process."""
-    def fetch(object_type: str, prefer_object_id: str) -> MaskReply:
+    def fetch(object_type: str, prefer_object_id: str,
+              exclude_object_ids: Sequence[str] = ()) -> MaskReply:
         try:
-            found = session.gt_object_mask(object_type, prefer_object_id)
+            found = session.gt_object_mask(object_type, prefer_object_id, exclude_object_ids)
         except SessionError as err:
             return MaskReply(False, str(err))
         return MaskReply(True, '', found.object_id, found.mask)
