@@ -76,19 +76,29 @@ class QuietMultiThreadedExecutor(MultiThreadedExecutor):
                 future.result()  # raise any exceptions
 
 
-def drop_default_event_handlers(node: Any) -> int:
+def drop_default_event_handlers(node: Any) -> list[Any]:
     """Take the QoS event handlers rclpy made by default out of ``node``'s waitables (before
-    it is spun); returns how many. Handlers a node created itself with callbacks stay."""
+    it is spun); returns them (give them back with :func:`restore_event_handlers` before
+    ``destroy_node``, which removes each). Handlers a node created itself with callbacks stay."""
     from rclpy.event_handler import EventHandler
 
-    dropped = 0
+    dropped = []
     for entity in [*node.publishers, *node.subscriptions]:
         for handler in getattr(entity, 'event_handlers', []):
             if isinstance(handler, EventHandler) and _is_default(handler) \
                     and handler in node.waitables:
                 node.remove_waitable(handler)
-                dropped += 1
+                dropped.append(handler)
     return dropped
+
+
+def restore_event_handlers(node: Any, handlers: list[Any]) -> None:
+    """Put handlers :func:`drop_default_event_handlers` took out back into ``node``'s waitables:
+    rclpy's ``destroy_node`` removes every publisher's and subscription's handlers and raises
+    ``ValueError`` on one it does not find, leaving the node's DDS entities behind."""
+    for handler in handlers:
+        if handler not in node.waitables:
+            node.add_waitable(handler)
 
 
 def _is_default(handler: Any) -> bool:

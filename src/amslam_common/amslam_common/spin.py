@@ -25,17 +25,18 @@ def spin_node(make_node: Callable[[], Any], args: list[str] | None = None,
     import rclpy
     from rclpy.executors import ExternalShutdownException
 
-    from amslam_common.executors import drop_default_event_handlers
+    from amslam_common.executors import drop_default_event_handlers, restore_event_handlers
     from amslam_common.lean_executor import node_executor, stock_rclpy
 
     rclpy.init(args=args)
     executor = node_executor(threads)
     node = None
+    dropped: list[Any] = []
     failed: ParameterError | None = None
     try:
         node = make_node()
         if not stock_rclpy():
-            drop_default_event_handlers(node)
+            dropped = drop_default_event_handlers(node)
         executor.add_node(node)
         executor.spin()
     except ParameterError as error:
@@ -45,6 +46,7 @@ def spin_node(make_node: Callable[[], Any], args: list[str] | None = None,
     finally:
         executor.shutdown()
         if node is not None:
+            restore_event_handlers(node, dropped)
             node.destroy_node()
         rclpy.try_shutdown()
     if failed is not None:

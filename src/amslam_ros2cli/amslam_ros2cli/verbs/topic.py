@@ -36,11 +36,14 @@ def _topic_type(node: Any, topic: str, timeout_s: float) -> str | None:
     return lookup()
 
 
-def _qos_for(node: Any, topic: str, latest_only: bool = False) -> Any:
+def _qos_for(node: Any, topic: str, latest_only: bool = False, timeout_s: float = 0.0) -> Any:
     """Match the publishers: transient local / reliable only when every publisher offers it.
-    ``latest_only`` (echo --once): of a transient-local history keep only the newest message."""
+    ``latest_only`` (echo --once): of a transient-local history keep only the newest message.
+    Waits up to ``timeout_s`` for a publisher to be discovered: the topic's name may come from a
+    subscription first, and a volatile reader chosen then never gets a latched message."""
     from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 
+    wait_for(node, lambda: bool(node.get_publishers_info_by_topic(topic)), timeout_s)
     infos = node.get_publishers_info_by_topic(topic)
     qos = QoSProfile(depth=10)
     if infos and all(i.qos_profile.durability == DurabilityPolicy.TRANSIENT_LOCAL for i in infos):
@@ -68,7 +71,7 @@ def echo(topic: str, once: bool, field: str | None, no_arr: bool, truncate: int,
             return 1
         received: list[Any] = []
         node.create_subscription(msg_type, topic, received.append,
-                                 _qos_for(node, topic, latest_only=once))
+                                 _qos_for(node, topic, latest_only=once, timeout_s=timeout_s))
         limit = None if truncate < 0 else truncate
         while rclpy.ok(context=node.context):
             rclpy.spin_once(node, timeout_sec=0.1)
@@ -101,7 +104,7 @@ def hz(topic: str, window: int, duration_s: float | None, timeout_s: float) -> i
             del stamps[:-window - 1]
 
         node.create_subscription(import_type(type_name), topic, on_message,
-                                 _qos_for(node, topic), raw=True)
+                                 _qos_for(node, topic, timeout_s=timeout_s), raw=True)
         start = next_report = time.monotonic()
         while rclpy.ok(context=node.context):
             rclpy.spin_once(node, timeout_sec=0.05)
