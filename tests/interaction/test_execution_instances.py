@@ -25,10 +25,11 @@ BREAD = [Subgoal(0, 'GotoLocation', 'Bread', 'DiningTable', source='task'),
          Subgoal(1, 'PickupObject', 'Bread', 'DiningTable', source='task')]
 
 
+AREAS = {'Bread|far': 60, 'Bread|near': 20}
+
+
 class Instances(MaskSource):
     """Two breads in view: the far one shows the larger mask. Records the exclusions asked."""
-
-    AREAS = {'Bread|far': 60, 'Bread|near': 20}
 
     def __init__(self, robot: FakeRobot) -> None:
         super().__init__()
@@ -38,7 +39,7 @@ class Instances(MaskSource):
     def mask(self, object_type: str, prefer_object_id: str = '',
              exclude_object_ids: Sequence[str] = ()) -> Detection | None:
         self.excluded.append(tuple(exclude_object_ids))
-        left = {k: a for k, a in self.AREAS.items()
+        left = {k: a for k, a in AREAS.items()
                 if k.startswith(object_type + '|') and k not in exclude_object_ids}
         if not left:
             self.last_message = f'no other {object_type} visible'
@@ -83,11 +84,11 @@ def test_a_refused_mask_is_retried_on_the_next_instance() -> None:
 
 def test_no_retry_when_switched_off_or_the_refusal_is_not_the_mask() -> None:
     robot = ReachRobot(expert=EXPERT, interact=far_refused)
-    masks, log, completed = run(robot, instance_retries=0)
+    masks, _, completed = run(robot, instance_retries=0)
     assert completed == 1 and ('Bread|far',) not in masks.excluded
     robot = ReachRobot(expert=EXPERT, interact=far_refused)
     robot.refusal = 'PickupObject failed: already holding something'
-    masks, log, completed = run(robot)
+    masks, _, completed = run(robot)
     assert completed == 1 and ('Bread|far',) not in masks.excluded
 
 

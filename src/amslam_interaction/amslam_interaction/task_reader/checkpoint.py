@@ -23,7 +23,7 @@ from ..parsers.inference import InstructionParser, load_parsers
 from ..parsers.tokenizer import Vocabulary
 from .constraints import Constraints
 from .goal_model import GoalConfig, GoalModel, GoalNet
-from .reader import TaskReader
+from .reader import SceneAlternatives, TaskReader
 from .search import SearchSettings, Weights
 from .templates import TemplateBank
 
@@ -58,6 +58,10 @@ def save(directory: Path, reader: TaskReader, sidecar: dict[str, Any]) -> tuple[
         'constraints': reader.constraints.to_constants(),
         'weights': reader.weights.to_dict(),
         'search': reader.settings.__dict__,
+        **({'scene_alternatives': {**sidecar.get('scene_alternatives', {}),
+                                   'floor': reader.scene.floor,
+                                   'max_count': reader.scene.max_count}}
+           if reader.scene is not None else {}),
         'templates': {'alpha': reader.bank.alpha, 'bank': reader.bank.to_list()},
     }
     side = directory / f'{NAME}.json'
@@ -100,6 +104,8 @@ def load_task_reader(directory: str | Path | None = None,
     net.load_state_dict({k: v.float() if v.is_floating_point() else v for k, v in state.items()})
     net.eval()
     bank = TemplateBank.from_list(meta['templates']['bank'], meta['templates']['alpha'])
+    scene = meta.get('scene_alternatives')
     return TaskReader(parser or load_parsers(), GoalModel(net, vocab, gm['classes']), bank,
                       Constraints.from_constants(meta['constraints']),
-                      Weights(**meta['weights']), SearchSettings(**meta['search']))
+                      Weights(**meta['weights']), SearchSettings(**meta['search']),
+                      SceneAlternatives(scene['floor'], scene['max_count']) if scene else None)

@@ -1,13 +1,16 @@
-"""Command line: ``python -m amslam_interaction.task_reader train|eval``.
+"""Command line: ``python -m amslam_interaction.task_reader train|eval|scene-alternatives``.
 
     train [--out DIR] [--epochs 8] [--seed 0] [--threads 1] [--limit N]
     eval  (--split S | --data FILE.jsonl.gz) [--checkpoint-dir DIR] [--parsers-dir DIR]
+    scene-alternatives [--checkpoint-dir DIR] [--max-count 8] [--coverage 0.9] [--limit N]
 
 ``train`` fits on alfred_train without the held-out floor plans of
 :data:`.training.TUNE_FLOOR_PLANS`, chooses on those plans, and writes ``task_reader.{pt,json}``
 (default: next to the parsers' checkpoints). ``eval`` prints one JSON object: the task reader's
 per-task accuracy of the whole subgoal sequence under ``task_reader``, the per-instruction
-parsers' on the same tasks under ``parsers``.
+parsers' on the same tasks under ``parsers``. ``scene-alternatives`` chooses the floor of the
+scene alternatives on the tune floor plans (``.training.choose_scene_floor``) and writes it into
+the checkpoint's sidecar (``train`` does it too).
 """
 
 from __future__ import annotations
@@ -31,12 +34,13 @@ from .constraints import Constraints
 from .evaluation import GoldTask, compare, gold_tasks, parser_readings, reader_verdicts
 from .evidence import task_evidence
 from .goal_model import head_classes
-from .reader import TaskReader
+from .reader import SceneAlternatives, TaskReader
 from .training import (
     TUNE_FLOOR_PLANS,
     GoalTrainSettings,
     build_bank,
     build_pools,
+    choose_scene_floor,
     fit_goal_model,
     goal_examples,
     split_fit_tune,
@@ -100,6 +104,8 @@ def train(args: argparse.Namespace) -> dict[str, Any]:
     goals = goal_model.log_probs([t.goal for t in tasks])
     pools = build_pools(reader, tasks, evidence, goals)
     reader.weights, weight_history = tune_weights(pools, log=_log)
+    scene = choose_scene_floor(tasks, evidence)
+    reader.scene = SceneAlternatives(scene['floor'], scene['max_count'])
     tune_metrics = compare(reader, tasks)
     sidecar = {
         'command': 'python -m amslam_interaction.task_reader ' + ' '.join(args.argv),
@@ -120,6 +126,7 @@ def train(args: argparse.Namespace) -> dict[str, Any]:
                           sum(len(p.features) for p in pools)},
         'metrics': {'tune': tune_metrics},
         'fixed_sample': fixed_sample(reader, tasks),
+        'scene_alternatives': scene,
         'total_seconds': round(time.monotonic() - start, 1),
     }
     out = Path(args.out) if args.out else checkpoint.DEFAULT_DIR
@@ -143,6 +150,31 @@ def evaluate(args: argparse.Namespace) -> dict[str, Any]:
     return result
 
 
+def scene_alternatives(args: argparse.Namespace) -> dict[str, Any]:
+    """Choose the scene alternatives' floor on the tune floor plans; write it into the
+    checkpoint's sidecar."""
+    start = time.monotonic()
+    torch.set_num_threads(args.threads)
+    trajs = alfred_data.load(split=TRAIN_SPLIT)
+    if args.limit:
+        trajs = trajs[::max(1, len(trajs) // args.limit)]
+    _, tune = split_fit_tune(trajs)
+    tasks = [t for t in gold_tasks(tune) if t.goal]
+    parser = load_parsers(args.parsers_dir)
+    _log(f'{len(tasks)} tune tasks: the target parser on their instructions')
+    evidence = task_evidence(parser, [list(t.instructions) for t in tasks])
+    scene = choose_scene_floor(tasks, evidence, args.max_count, args.coverage)
+    scene.update({'command': 'python -m amslam_interaction.task_reader ' + ' '.join(args.argv),
+                  'git_commit': _git_commit(), 'tune_tasks': len(tasks), 'limit': args.limit,
+                  'seconds': round(time.monotonic() - start, 1)})
+    directory = Path(args.checkpoint_dir) if args.checkpoint_dir else checkpoint.DEFAULT_DIR
+    meta = checkpoint.read_sidecar(directory)
+    meta['scene_alternatives'] = scene
+    side = directory / f'{checkpoint.NAME}.json'
+    side.write_text(json.dumps(meta, indent=1) + '\n')
+    return {'out': str(side), **scene}
+
+
 def build_parser() -> argparse.ArgumentParser:
     cli = argparse.ArgumentParser(prog='python -m amslam_interaction.task_reader',
                                   description=__doc__.split('\n')[0])
@@ -161,6 +193,15 @@ def build_parser() -> argparse.ArgumentParser:
     which.add_argument('--data', type=Path, help='any .jsonl.gz file in the data format')
     ev.add_argument('--checkpoint-dir', help='default: the shipped task reader')
     ev.add_argument('--parsers-dir', help='default: the shipped parsers')
+    sc = sub.add_parser('scene-alternatives',
+                        help="choose the scene alternatives' floor on the tune floor plans")
+    sc.add_argument('--checkpoint-dir', help='the sidecar to write (default: the shipped one)')
+    sc.add_argument('--max-count', type=int, default=8)
+    sc.add_argument('--coverage', type=float, default=0.9)
+    sc.add_argument('--threads', type=int, default=1)
+    sc.add_argument('--limit', type=int, default=0,
+                    help='about N trajectories, strided over alfred_train (smoke runs)')
+    sc.add_argument('--parsers-dir', help='per-instruction parsers (default: shipped)')
     return cli
 
 
@@ -168,6 +209,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     argv = list(sys.argv[1:] if argv is None else argv)
     args = build_parser().parse_args(argv)
     args.argv = argv
-    result = train(args) if args.command == 'train' else evaluate(args)
+    commands = {'train': train, 'eval': evaluate, 'scene-alternatives': scene_alternatives}
+    result = commands[args.command](args)
     print(json.dumps(result, indent=1))
     return 0

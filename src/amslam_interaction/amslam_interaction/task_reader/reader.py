@@ -10,6 +10,12 @@ container) pairs of the next most probable readings (``alternatives``), for the 
 to choose among by what its map and its observations show. Names are the execution phase's: a
 slice is ``AppleSliced`` (the target parser's labels name it ``Apple``).
 
+**Scene alternatives** (:class:`SceneAlternatives`, from the checkpoint): after those, each
+navigation also lists the target parser's next targets for its instruction down to a floor
+probability chosen on the tune floor plans (at most ``max_count`` in all). They are for the
+execution phase to check against what it sees when the first reading is not to be had ("the
+counter" of a room with no CounterTop, where a Desk stands in view), never to navigate by.
+
 When no template has the task's number of instructions (or every reading breaks a hard
 constraint), the reading is the per-instruction parsers' own (``fallback``).
 """
@@ -32,6 +38,19 @@ from .templates import NONE, SLICED_SUFFIX, Step, TemplateBank, navigation_pairs
 
 MIN_ALTERNATIVE_PROBABILITY = 0.02
 MAX_ALTERNATIVES = 4
+
+
+@dataclass(frozen=True)
+class SceneAlternatives:
+    """The second tier of a navigation's alternatives: the target parser's targets of at least
+    ``floor`` probability, until the navigation has ``max_count`` alternatives."""
+
+    floor: float
+    max_count: int = 8
+
+    def __post_init__(self) -> None:
+        if not 0.0 < self.floor < 1.0 or self.max_count < 1:
+            raise ValueError('scene alternatives need 0 < floor < 1 and max_count >= 1')
 
 
 @dataclass(frozen=True)
@@ -76,11 +95,14 @@ def _posteriors(readings: Sequence[Reading]) -> list[float]:
 
 
 def reading_subgoals(readings: Sequence[Reading],
-                     evidence: Sequence[InstructionEvidence] = ()) -> tuple[ReadSubgoal, ...]:
+                     evidence: Sequence[InstructionEvidence] = (),
+                     scene: SceneAlternatives | None = None) -> tuple[ReadSubgoal, ...]:
     """The best reading's subgoals, each navigation with its other readings, most probable
     first (at most MAX_ALTERNATIVES): the pairs the other kept readings give that step (their
     summed posterior at least MIN_ALTERNATIVE_PROBABILITY), then the target parser's own next
-    pairs for its instruction (``evidence``; probability at least MIN_ALTERNATIVE_PROBABILITY)."""
+    pairs for its instruction (``evidence``; probability at least MIN_ALTERNATIVE_PROBABILITY);
+    then, with ``scene``, its next targets (with the first reading's container) down to
+    ``scene.floor``, up to ``scene.max_count`` alternatives in all."""
     posts = _posteriors(readings)
     resolved = [resolve(r.template, r.assignment) for r in readings]
     template = readings[0].template
@@ -99,10 +121,25 @@ def reading_subgoals(readings: Sequence[Reading],
                 for pair in _parser_pairs(evidence[i], template.steps[i]):
                     if pair != first and pair not in alternatives:
                         alternatives.append(pair)
+        alternatives = alternatives[:MAX_ALTERNATIVES]
+        if scene is not None and step.action == NAVIGATION and i < len(evidence):
+            for pair in _scene_pairs(evidence[i], template.steps[i], first, scene):
+                if len(alternatives) >= scene.max_count:
+                    break
+                if pair != first and pair not in alternatives:
+                    alternatives.append(pair)
         out.append(ReadSubgoal(step.action, step.target, _container(step.container),
-                               _container(step.receptacle),
-                               tuple(alternatives[:MAX_ALTERNATIVES])))
+                               _container(step.receptacle), tuple(alternatives)))
     return tuple(out)
+
+
+def _scene_pairs(evidence: InstructionEvidence, step: Step, first: tuple[str, str],
+                 scene: SceneAlternatives) -> list[tuple[str, str]]:
+    """The target parser's targets for the instruction of a navigation, most probable first, of
+    at least ``scene.floor``, each with the first reading's container."""
+    suffix = SLICED_SUFFIX if step.target.sliced else ''
+    return [(t + suffix, first[1]) for t, lp in evidence.best_targets(scene.max_count + 1)
+            if lp >= math.log(scene.floor)]
 
 
 def _parser_pairs(evidence: InstructionEvidence, step: Step) -> list[tuple[str, str]]:
@@ -144,11 +181,13 @@ class TaskReader:
 
     def __init__(self, parser: InstructionParser, goal_model: GoalModel, bank: TemplateBank,
                  constraints: Constraints, weights: Weights | None = None,
-                 settings: SearchSettings | None = None) -> None:
+                 settings: SearchSettings | None = None,
+                 scene: SceneAlternatives | None = None) -> None:
         self.parser, self.goal_model, self.bank = parser, goal_model, bank
         self.constraints = constraints
         self.weights = weights or Weights()
         self.settings = settings or SearchSettings()
+        self.scene = scene
 
     def read(self, goal: str, instructions: Sequence[str]) -> TaskReading:
         """One task; ValueError for an empty or non-text goal or instruction."""
@@ -182,6 +221,6 @@ class TaskReader:
                                _fallback_pairs(results), 0.0, fallback=True)
         best = readings[0]
         return TaskReading(best.template.task_type, math.exp(goal[TASK_TYPE][
-            best.template.task_type]), reading_subgoals(readings, evidence),
+            best.template.task_type]), reading_subgoals(readings, evidence, self.scene),
             navigation_pairs(best.template, best.assignment), _posteriors(readings)[0],
             readings=tuple(readings))

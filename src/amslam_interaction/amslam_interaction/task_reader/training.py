@@ -283,3 +283,50 @@ def tune_weights(pools: Sequence[Pool], start: Weights | None = None, rounds: in
         if not changed:
             break
     return weights, history
+
+
+def choose_scene_floor(tasks: Sequence[GoldTask], evidence: Sequence[Sequence[Any]],
+                       max_count: int = 8, coverage: float = 0.9) -> dict[str, Any]:
+    """The floor of the scene alternatives (:class:`~.reader.SceneAlternatives`), chosen on
+    the tune floor plans.
+
+    For every navigation whose labelled target is not the target parser's most probable one,
+    the label's probability where it ranks among the parser's next ``max_count`` targets; the
+    floor is the ``1 - coverage`` quantile of those probabilities (``coverage`` of the labels
+    within reach of the list stay above it). Also reports how many navigations that is, and how
+    long the lists get at that floor (what the execution phase checks against its view).
+    """
+    if not 0.0 < coverage < 1.0 or max_count < 1:
+        raise ValueError('need 0 < coverage < 1 and max_count >= 1')
+    navigations = wrong = 0
+    in_reach: list[float] = []
+    beyond = 0
+    probs_of_lists: list[list[float]] = []
+    for task, ev in zip(tasks, evidence, strict=True):
+        for i, (target, _) in task.pairs.items():
+            if i >= len(ev):
+                continue
+            navigations += 1
+            ranked = ev[i].best_targets(max_count + 1)
+            probs_of_lists.append([math.exp(lp) for _, lp in ranked[1:]])
+            if ranked[0][0] == target:
+                continue
+            wrong += 1
+            found = [math.exp(lp) for t, lp in ranked[1:] if t == target]
+            if found:
+                in_reach.append(found[0])
+            else:
+                beyond += 1
+    if not in_reach:
+        raise ValueError('no navigation of the tune tasks has its label among the next targets')
+    in_reach.sort()
+    floor = in_reach[math.floor((1.0 - coverage) * len(in_reach))]
+    lengths = [sum(p >= floor for p in probs) for probs in probs_of_lists]
+    return {
+        'floor': floor, 'max_count': max_count, 'coverage': coverage,
+        'chosen_on': 'alfred_train tune floor plans (TUNE_FLOOR_PLANS)',
+        'navigations': navigations, 'parser_top_target_wrong': wrong,
+        'label_among_next_targets': len(in_reach), 'label_beyond_the_list': beyond,
+        'labels_kept_at_floor': sum(p >= floor for p in in_reach),
+        'mean_list_length_at_floor': round(sum(lengths) / max(len(lengths), 1), 3),
+    }
