@@ -334,14 +334,14 @@ def test_scene_alternatives_add_the_parsers_less_likely_targets() -> None:
     template, _ = template_of(TWO)
     evs = two_task_evidence({('Pencil', 'Desk'): 0.9})
     evs[2] = evidence('GotoLocation', {('Drawer', 'None'): 0.95, ('Shelf', 'None'): 0.01,
-                                       ('Desk', 'None'): 0.004, ('Bed', 'None'): 0.0002})
+                                       ('Desk', 'None'): 0.004, ('CounterTop', 'None'): 0.0002})
     readings = search(evs, [template])
     plain = reading_subgoals(readings, evs)
     assert ('Desk', '') not in plain[2].alternatives  # under MIN_ALTERNATIVE_PROBABILITY
     scene = reading_subgoals(readings, evs, SceneAlternatives(floor=0.001, max_count=8))
     alts = scene[2].alternatives
     assert alts[:len(plain[2].alternatives)] == plain[2].alternatives  # the first tier first
-    assert alts.index(('Shelf', '')) < alts.index(('Desk', '')) and ('Bed', '') not in alts
+    assert alts.index(('Shelf', '')) < alts.index(('Desk', '')) and ('CounterTop', '') not in alts
     few = reading_subgoals(readings, evs, SceneAlternatives(floor=1e-6, max_count=2))
     assert len(few[2].alternatives) == 2
     assert scene[1].alternatives == ()  # only navigations have readings
@@ -357,15 +357,15 @@ def test_the_scene_floor_is_a_quantile_of_the_labels_the_parser_ranks_below_its_
         return GoldTask('t', 0, 'FloorPlan2', 'pick_and_place_simple', 'g', ('go',), (),
                         {0: (label, 'None')}, True)
 
-    probs = {'Shelf': 0.3, 'Desk': 0.05, 'Bed': 0.01}
+    probs = {'Shelf': 0.3, 'Desk': 0.05, 'CounterTop': 0.01}
     evs = [[evidence('GotoLocation', {('Drawer', 'None'): 0.6, **{(t, 'None'): p for t, p in
                                                                   probs.items()}})]]
-    tasks = [task('Drawer'), task('Shelf'), task('Desk'), task('Bed')]
+    tasks = [task('Drawer'), task('Shelf'), task('Desk'), task('CounterTop')]
     got = choose_scene_floor(tasks, evs * 4, max_count=8, coverage=0.5)
     assert got['navigations'] == 4 and got['parser_top_target_wrong'] == 3
     assert got['label_among_next_targets'] == 3
     desk = math.exp(dict(evs[0][0].best_targets(4))['Desk'])
-    assert got['floor'] == pytest.approx(desk)  # the middle of Bed's, Desk's and Shelf's
+    assert got['floor'] == pytest.approx(desk)  # the middle of CounterTop's, Desk's, Shelf's
     assert got['labels_kept_at_floor'] == 2
 
 
