@@ -102,12 +102,16 @@ def tail(path: Path, lines: int = 15) -> str:
     return '\n'.join(text.splitlines()[-lines:])
 
 
-NODE_MALLOC = {'MALLOC_MMAP_THRESHOLD_': '131072', 'MALLOC_ARENA_MAX': '2'}
-"""glibc settings of every node process (set unless the environment has them): blocks of 128 KB
-and more (a 300 x 300 image is 270 KB) are mapped and unmapped, not carved out of the heap, and
-2 malloc arenas instead of 8 per core for the DDS threads. With glibc's defaults the mapping
-node's resident memory grew 28 % over 66 episodes of one graph, still rising; with these, no node
-grew more than 4 % over 100 (docs/evaluation.md, endurance)."""
+NODE_MALLOC = {'MALLOC_MMAP_THRESHOLD_': '1048576', 'MALLOC_ARENA_MAX': '2'}
+"""glibc settings of every node process (set unless the environment has them): a fixed
+threshold of 1 MB for mapping a block instead of glibc's sliding one (which rises to 32 MB after
+the first free of a large block, so that every large array came from the heap and fragmented
+it), and 2 malloc arenas instead of 8 per core for the DDS threads. With glibc's defaults the
+mapping node's resident memory grew 28 % over 66 episodes of one graph, still rising. A
+threshold of 128 KB (every 300 x 300 image mapped and unmapped) held growth under 4 % over 100
+episodes but spent a third of an episode in the kernel, faulting in fresh pages; 1 MB keeps the
+per-step images on the heap, where blocks of one size are reused (docs/evaluation.md,
+endurance)."""
 
 
 class GraphLauncher:
