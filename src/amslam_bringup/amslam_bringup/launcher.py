@@ -102,16 +102,18 @@ def tail(path: Path, lines: int = 15) -> str:
     return '\n'.join(text.splitlines()[-lines:])
 
 
-NODE_MALLOC = {'MALLOC_MMAP_THRESHOLD_': '1048576', 'MALLOC_ARENA_MAX': '2'}
+NODE_MALLOC = {'MALLOC_MMAP_THRESHOLD_': '1048576', 'MALLOC_TRIM_THRESHOLD_': '33554432',
+               'MALLOC_ARENA_MAX': '2'}
 """glibc settings of every node process (set unless the environment has them): a fixed
 threshold of 1 MB for mapping a block instead of glibc's sliding one (which rises to 32 MB after
 the first free of a large block, so that every large array came from the heap and fragmented
-it), and 2 malloc arenas instead of 8 per core for the DDS threads. With glibc's defaults the
-mapping node's resident memory grew 28 % over 66 episodes of one graph, still rising. A
-threshold of 128 KB (every 300 x 300 image mapped and unmapped) held growth under 4 % over 100
-episodes but spent a third of an episode in the kernel, faulting in fresh pages; 1 MB keeps the
-per-step images on the heap, where blocks of one size are reused (docs/evaluation.md,
-endurance)."""
+it); the top of the heap given back to the kernel only past 32 MB free (a fixed mapping
+threshold leaves the trim threshold at 128 KB, and each step's arrays were trimmed away and
+faulted in again); and 2 malloc arenas instead of 8 per core for the DDS threads. With glibc's
+defaults the mapping node's resident memory grew 28 % over 66 episodes of one graph, still
+rising. A mapping threshold of 128 KB (every 300 x 300 image mapped and unmapped) held growth
+under 4 % over 100 episodes, but spent a third of an episode's CPU in the kernel faulting in
+fresh pages (docs/evaluation.md, endurance and profile)."""
 
 
 class GraphLauncher:
