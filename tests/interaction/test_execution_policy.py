@@ -122,8 +122,8 @@ def test_oracle_mask_source() -> None:
     mask = np.zeros((4, 4), dtype=bool)
     mask[1:3, 1:3] = True
 
-    def fetch(object_type: str, prefer: str) -> MaskReply:
-        calls.append((object_type, prefer))
+    def fetch(object_type: str, prefer: str, exclude: tuple[str, ...] = ()) -> MaskReply:
+        calls.append((object_type, prefer, exclude))
         if object_type == 'Apple':
             return MaskReply(True, '', 'Apple|2', mask)
         return MaskReply(False, f"no '{object_type}' is visible")
@@ -134,7 +134,9 @@ def test_oracle_mask_source() -> None:
     assert det.object_id == 'Apple|2'
     assert source.mask('Fridge') is None and 'Fridge' in source.last_message
     assert [d.object_type for d in source.detect(['Fridge', 'Apple'])] == ['Apple']
-    assert calls[0] == ('Apple', 'Apple|2')
+    assert calls[0] == ('Apple', 'Apple|2', ())
+    assert source.mask('Apple', '', ('Apple|2',)) is not None
+    assert calls[-1] == ('Apple', '', ('Apple|2',))  # the exclusions reach the service
 
 
 def _subgoal_msg(**kw):

@@ -727,8 +727,7 @@ class ExecutionPhase:
         prefer = st.object_id or (ctx.held_id if st.reacquire else '')
         tried: list[str] = []
         while True:
-            det = (self.masks.mask(st.object_type, prefer, tuple(tried)) if tried
-                   else self.masks.mask(st.object_type, prefer))
+            det = self.masks.mask(st.object_type, prefer, tuple(tried))
             if det is None:
                 self._note(f"h {horizon}: no {'other ' if tried else ''}{st.object_type} mask "
                            f'({self.masks.last_message})')

@@ -281,7 +281,7 @@ class OracleMaskSource(MaskSource):
     """ORACLE: ground-truth instance masks (``/sim/gt/object_mask``), confidence 1.
 
     Args:
-        fetch: ``fetch(object_type, prefer_object_id[, exclude_object_ids]) -> MaskReply``.
+        fetch: ``fetch(object_type, prefer_object_id, exclude_object_ids) -> MaskReply``.
     """
 
     name = 'oracle'
@@ -292,8 +292,7 @@ class OracleMaskSource(MaskSource):
 
     def mask(self, object_type: str, prefer_object_id: str = '',
              exclude_object_ids: Sequence[str] = ()) -> Detection | None:
-        reply = (self.fetch(object_type, prefer_object_id, tuple(exclude_object_ids))
-                 if exclude_object_ids else self.fetch(object_type, prefer_object_id))
+        reply = self.fetch(object_type, prefer_object_id, tuple(exclude_object_ids))
         self.last_message = reply.message
         if not reply.success or reply.mask is None or not reply.mask.any():
             return None
