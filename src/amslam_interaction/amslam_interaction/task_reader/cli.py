@@ -79,13 +79,18 @@ def fixed_sample(reader: TaskReader, tasks: Sequence[GoldTask]) -> dict[str, Any
             'parsers_task_accuracy': round(sum(parser_right) / len(rows), 4), 'tasks': rows}
 
 
+def _fit_tune(limit: int) -> tuple[list[Any], list[Any]]:
+    """alfred_train's (fit, tune) trajectories; about ``limit`` of them, strided (0: all)."""
+    trajs = alfred_data.load(split=TRAIN_SPLIT)
+    if limit:
+        trajs = trajs[::max(1, len(trajs) // limit)]
+    return split_fit_tune(trajs)
+
+
 def train(args: argparse.Namespace) -> dict[str, Any]:
     start = time.monotonic()
     torch.set_num_threads(args.threads)
-    trajs = alfred_data.load(split=TRAIN_SPLIT)
-    if args.limit:
-        trajs = trajs[::max(1, len(trajs) // args.limit)]
-    fit, tune = split_fit_tune(trajs)
+    fit, tune = _fit_tune(args.limit)
     _log(f'{len(fit)} fit and {len(tune)} tune trajectories ({time.monotonic() - start:.0f} s)')
     bank, coverage = build_bank(fit)
     consts = alfred_data.constants()
@@ -155,10 +160,7 @@ def scene_alternatives(args: argparse.Namespace) -> dict[str, Any]:
     checkpoint's sidecar."""
     start = time.monotonic()
     torch.set_num_threads(args.threads)
-    trajs = alfred_data.load(split=TRAIN_SPLIT)
-    if args.limit:
-        trajs = trajs[::max(1, len(trajs) // args.limit)]
-    _, tune = split_fit_tune(trajs)
+    _, tune = _fit_tune(args.limit)
     tasks = [t for t in gold_tasks(tune) if t.goal]
     parser = load_parsers(args.parsers_dir)
     _log(f'{len(tasks)} tune tasks: the target parser on their instructions')
