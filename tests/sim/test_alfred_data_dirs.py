@@ -2,15 +2,11 @@
 
 from __future__ import annotations
 
-import gzip
-import json
-import shutil
-from pathlib import Path
-
 import pytest
 
 from amslam_sim.alfred import data as alfred_data
 from amslam_sim.benchmark import registry as benchmark
+from tests.support.alfred import mini_data_dir
 
 pytestmark = [
     pytest.mark.data,
@@ -19,26 +15,10 @@ pytestmark = [
 ]
 
 
-def _mini_data_dir(tmp: Path, name: str = 'mini', n: int = 2) -> tuple[Path, list[dict]]:
-    """A data directory holding only ``<name>.jsonl.gz`` (n valid_seen trajectories)."""
-    src = alfred_data.data_dir()
-    trajs = list(alfred_data.load_split('alfred_valid_seen')[:n])
-    (tmp / 'layouts').mkdir(parents=True)
-    shutil.copyfile(src / 'constants.json', tmp / 'constants.json')
-    shutil.copyfile(src / 'splits.json', tmp / 'splits.json')
-    for fp in {t['scene']['floor_plan'] for t in trajs}:
-        for suffix in ('-layout.npy', '-objects.json', '-openable.json'):
-            shutil.copyfile(src / 'layouts' / f'{fp}{suffix}', tmp / 'layouts' / f'{fp}{suffix}')
-    with gzip.open(tmp / f'{name}.jsonl.gz', 'wt') as out:
-        for t in trajs:
-            out.write(json.dumps(t) + '\n')
-    return tmp, trajs
-
-
 def test_an_extra_file_loads_as_split_alfred_name(tmp_path):
     from amslam_sim.alfred.replica import AlfredReplicaProvider
 
-    root, trajs = _mini_data_dir(tmp_path)
+    root, trajs = mini_data_dir(tmp_path)
     provider = AlfredReplicaProvider(str(root))
     assert provider.splits() == ['alfred_mini']
     assert provider.size('alfred_mini') == sum(len(t['turk_annotations']['anns']) for t in trajs)
@@ -53,7 +33,7 @@ def test_an_extra_file_loads_as_split_alfred_name(tmp_path):
 def test_the_data_directory_is_a_setting(tmp_path, monkeypatch):
     from amslam_sim.alfred.replica import AlfredReplicaProvider
 
-    root, _ = _mini_data_dir(tmp_path, 'other')
+    root, _ = mini_data_dir(tmp_path, 'other')
     monkeypatch.setenv(alfred_data.ENV_VAR, str(root))
     assert alfred_data.data_dir() == root
     provider = AlfredReplicaProvider()
@@ -79,7 +59,7 @@ def test_missing_data_directory_is_a_clear_error(tmp_path, monkeypatch):
 def test_unknown_split_is_a_clear_error(tmp_path):
     from amslam_sim.alfred.replica import AlfredReplicaProvider, AlfredUnavailableError
 
-    root, _ = _mini_data_dir(tmp_path)
+    root, _ = mini_data_dir(tmp_path)
     with pytest.raises(AlfredUnavailableError, match=r'alfred_nope.*alfred_mini'):
         AlfredReplicaProvider(str(root)).size('alfred_nope')
     with pytest.raises(benchmark.UnknownBenchmarkSplitError, match='alfred_valid_seen'):

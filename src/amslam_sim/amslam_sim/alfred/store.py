@@ -2,7 +2,9 @@
 
 Reading ``train.jsonl.gz`` (6,574 trajectories, about 160 MB of JSON) takes seconds, so the store
 reads each split file once, keeps every line zlib-compressed in memory (about the size of the
-file) and parses a trajectory again only when it is asked for. While reading, it hands every
+file) and parses a trajectory again only when it is asked for. The result of a read is kept on
+disk (:mod:`amslam_sim.alfred.store_cache`), so that the next process loads it in a fraction of
+a second. While reading, it hands every
 parsed trajectory to the floor-plan evidence collector (:mod:`amslam_sim.alfred.evidence`): the
 replica of a floor plan is built from all of that floor plan's trajectories, in every split file.
 
@@ -51,7 +53,22 @@ class AlfredStore:
     _evidence: dict[str, FloorPlanEvidence] = field(default_factory=dict)
 
     @classmethod
-    def load(cls, root: Path) -> AlfredStore:
+    def load(cls, root: Path, cache: bool = True) -> AlfredStore:
+        """The store of ``root``: from the disk cache when it holds this data (see
+        :mod:`amslam_sim.alfred.store_cache`), else read (and cached)."""
+        if not cache:
+            return cls.read(root)
+        from amslam_sim.alfred import coords, evidence, store_cache
+
+        code = [Path(m.__file__ or '') for m in (alfred_data, coords, evidence, store_cache)]
+        code.append(Path(__file__))
+        return store_cache.cached(
+            root, code, lambda: cls.read(root),
+            lambda value: isinstance(value, AlfredStore) and value.root == root)
+
+    @classmethod
+    def read(cls, root: Path) -> AlfredStore:
+        """Every split file of ``root`` read and parsed (10-20 s for ALFRED's)."""
         held_out = alfred_data.held_out_floor_plans(str(root))
         store = cls(root, held_out)
         collector = EvidenceCollector(root)
