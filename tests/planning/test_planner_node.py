@@ -52,7 +52,7 @@ def planner(tmp_path_factory: pytest.TempPathFactory) -> Iterator[tuple[Peer, An
             pubs[0].publish(state)
             pubs[1].publish(semantic_map_to_msg(room_map(), Time(sec=5)))
             pubs[2].publish(store_to_msg(store, Time(sec=5)))
-            yield peer, process, store
+            yield peer, process, store, logs / 'planner_node.log'
         finally:
             peer.close()
 
@@ -75,7 +75,7 @@ def test_large_object_plan_matches_the_core(planner) -> None:
     from amslam_planning.online_planner import OnlinePlanner
     from amslam_planning.waypoints import WaypointGenerator
 
-    peer, _, store = planner
+    peer, _, store, _ = planner
     reply = wait_for(lambda: (r := plan(peer, 'Fridge')).success and r, 10, 'a fridge plan')
     expected = OnlinePlanner(WaypointGenerator(SemanticMap.from_confidences(room_map()),
                                                store)).plan('Fridge', None, (18, 18, 0),
@@ -89,7 +89,7 @@ def test_large_object_plan_matches_the_core(planner) -> None:
 
 
 def test_small_object_from_its_sighting(planner) -> None:
-    peer, _, _ = planner
+    peer, _, _, _ = planner
     reply = plan(peer, 'Apple', 'CounterTop')
     assert reply.success, reply.message
     assert (reply.waypoint.row, reply.waypoint.col, reply.waypoint.rotation) == (16, 20, 90)
@@ -112,7 +112,7 @@ def test_small_object_from_its_sighting(planner) -> None:
 def test_bad_requests_answer_false_and_it_keeps_serving(planner, target: str, container: str,
                                                         start: tuple[int, int, int], code: str,
                                                         words: str) -> None:
-    peer, process, _ = planner
+    peer, process, _, _ = planner
     reply = plan(peer, target, container, start)
     assert not reply.success and reply.error_code == code, (reply.error_code, reply.message)
     assert words in reply.message
@@ -120,7 +120,7 @@ def test_bad_requests_answer_false_and_it_keeps_serving(planner, target: str, co
 
 
 def test_a_map_older_than_map_stamp_is_a_timeout(planner) -> None:
-    peer, process, _ = planner
+    peer, process, _, _ = planner
     start = time.monotonic()
     reply = plan(peer, 'Fridge', map_sec=6)             # the only map is of t = 5 s
     assert not reply.success and reply.error_code == 'MAP_TIMEOUT', reply.message
@@ -129,7 +129,7 @@ def test_a_map_older_than_map_stamp_is_a_timeout(planner) -> None:
 
 
 def test_blocked_moves_are_avoided(planner) -> None:
-    peer, _, _ = planner
+    peer, _, _, _ = planner
     free = plan(peer, 'Fridge')
     assert free.success and free.actions[0] == 'MoveAhead'
     detour = plan(peer, 'Fridge', blocked=((18, 18, 0),))
@@ -158,8 +158,27 @@ def test_blocked_lists_of_different_lengths_are_a_bad_request(planner) -> None:
 
     from amslam_msgs.srv import PlanToObject
 
-    peer, _, _ = planner
+    peer, _, _, _ = planner
     reply = peer.call(PlanToObject, '/amslam/plan_to_object', PlanToObject.Request(
         target='Fridge', start_row=18, start_col=18, start_rotation=0, map_stamp=Time(sec=5),
         blocked_rows=[18], blocked_cols=[], blocked_rotations=[0]), timeout_s=10)
     assert not reply.success and reply.error_code == 'BAD_REQUEST' and 'lengths' in reply.message
+
+
+def test_a_garbage_map_is_reported_and_the_last_good_one_kept(planner) -> None:
+    """The map arrives serialized and is decoded when a plan needs it: a malformed one is
+    logged there, and the planner goes on with the last map that decoded."""
+    from builtin_interfaces.msg import Time
+
+    from amslam_mapping.map_messages import semantic_map_to_msg
+    from amslam_msgs.msg import SemanticMap as SemanticMapMsg
+
+    peer, process, _, log = planner
+    bad = semantic_map_to_msg(room_map(), Time(sec=7))
+    bad.class_names = ['Nothing'] * len(bad.class_names)
+    peer.publisher(SemanticMapMsg, '/amslam/semantic_map', latched=True).publish(bad)
+    reply = plan(peer, 'Fridge', map_sec=7)           # only the garbage one is that new
+    assert not reply.success and reply.error_code == 'MAP_TIMEOUT', reply.message
+    assert 'the latest map is 5000000000 ns' in reply.message
+    wait_for(lambda: 'semantic map ignored' in log.read_text(), 10, 'the garbage reported')
+    assert plan(peer, 'Fridge', map_sec=5).success and process.poll() is None

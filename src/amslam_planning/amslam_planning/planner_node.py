@@ -4,6 +4,10 @@ Subscribes to ``/amslam/semantic_map`` and ``/amslam/small_objects`` (latched) a
 ``/amslam/agent_state``, whose poses give the cells the agent has stood on this episode (the
 planner adds them to the post-processed navigable area, see amslam_planning.online_planner).
 
+The map and the sightings come as serialized messages (raw subscriptions) and are decoded only
+when a plan needs them (:mod:`amslam_common.lazy_topic`): during an exploration they arrive every
+step and are read a few times per episode.
+
 Publishes each planned waypoint on ``/amslam/planning/waypoint`` (latched, for viewers).
 
 Service ``/amslam/plan_to_object`` (PlanToObject): the waypoint of ``target`` (container
@@ -36,13 +40,14 @@ from rclpy.callback_groups import MutuallyExclusiveCallbackGroup
 from rclpy.node import Node
 
 from amslam_common.episode_start import EpisodeStart
+from amslam_common.lazy_topic import LatestSerialized, rclpy_decoder
 from amslam_common.map_frame import GRID_SIZE, MapPose, WorldPose, normalize_rotation
 from amslam_common.params import declare_parameters, param
 from amslam_common.qos import LATCHED_QOS, STEP_QOS
 from amslam_common.services import service_handler, topic_handler
 from amslam_common.spin import spin_node
 from amslam_common.stamps import header_ns, stamp_ns
-from amslam_mapping.map_messages import MapMessageError, semantic_map_from_msg, store_from_msg
+from amslam_mapping.map_messages import semantic_map_from_msg, store_from_msg
 from amslam_mapping.neural_slam import SemanticMap
 from amslam_mapping.small_objects import SmallObjectStore
 from amslam_msgs.msg import AgentState, SmallObjectObservations
@@ -90,18 +95,22 @@ class PlannerNode(Node):
                                      use_instance_masks=p.use_instance_mask_waypoints,
                                      use_backup=p.use_backup_steps)
         self._lock = threading.Condition()
-        self._map: SemanticMap | None = None
-        self._map_key = -1
-        self._store = SmallObjectStore()
-        self._store_key = -1  # the sightings are published after the map of the same step
+        log = self.get_logger()
+        self._maps: LatestSerialized[tuple[int, SemanticMap]] = LatestSerialized(
+            rclpy_decoder(SemanticMapMsg, _keyed_map),
+            lambda err: log.error(f'semantic map ignored: {err}'))
+        # the sightings are published after the map of the same step
+        self._stores: LatestSerialized[tuple[int, SmallObjectStore]] = LatestSerialized(
+            rclpy_decoder(SmallObjectObservations, _keyed_store),
+            lambda err: log.error(f'small-object sightings ignored: {err}'))
         self._episode = EpisodeStart()
         self._visited: set[tuple[int, int]] = set()
         self._state_key = -1
         topics = MutuallyExclusiveCallbackGroup()
         self.create_subscription(SemanticMapMsg, '/amslam/semantic_map', self._on_map,
-                                 LATCHED_QOS, callback_group=topics)
+                                 LATCHED_QOS, callback_group=topics, raw=True)
         self.create_subscription(SmallObjectObservations, '/amslam/small_objects',
-                                 self._on_objects, LATCHED_QOS, callback_group=topics)
+                                 self._on_objects, LATCHED_QOS, callback_group=topics, raw=True)
         self.create_subscription(AgentState, '/amslam/agent_state', self._on_state, STEP_QOS,
                                  callback_group=topics)
         self.create_service(PlanToObject, SERVICE, self._on_plan,
@@ -118,25 +127,15 @@ class PlannerNode(Node):
 
     # -- topics ---------------------------------------------------------------------------------
     @topic_handler
-    def _on_map(self, msg: SemanticMapMsg) -> None:
-        try:
-            semantic_map = semantic_map_from_msg(msg)
-        except MapMessageError as err:
-            self.get_logger().error(f'semantic map ignored: {err}')
-            return
+    def _on_map(self, data: bytes) -> None:
         with self._lock:
-            self._map, self._map_key = semantic_map, header_ns(msg)
+            self._maps.put(data)
             self._lock.notify_all()
 
     @topic_handler
-    def _on_objects(self, msg: SmallObjectObservations) -> None:
-        try:
-            store = store_from_msg(msg)
-        except MapMessageError as err:
-            self.get_logger().error(f'small-object sightings ignored: {err}')
-            return
+    def _on_objects(self, data: bytes) -> None:
         with self._lock:
-            self._store, self._store_key = store, header_ns(msg)
+            self._stores.put(data)
             self._lock.notify_all()
 
     @topic_handler
@@ -213,18 +212,31 @@ class PlannerNode(Node):
         wait_s = self.params.map_wait_s
         deadline = time.monotonic() + wait_s
         with self._lock:
-            while self._map is None or self._map_key < min_key or self._state_key < min_key \
-                    or self._store_key < min_key:
+            while True:
+                keyed_map, keyed_store = self._maps.latest(), self._stores.latest()
+                map_key = -1 if keyed_map is None else keyed_map[0]
+                store_key = -1 if keyed_store is None else keyed_store[0]
+                if min(map_key, store_key, self._state_key) >= min_key:
+                    break
                 remaining = deadline - time.monotonic()
                 if remaining <= 0:
                     break
                 self._lock.wait(remaining)
-            if self._map is None or self._map_key < min_key:
-                have = 'no map' if self._map is None else f'the latest map is {self._map_key} ns'
+            if keyed_map is None or map_key < min_key:
+                have = 'no map' if keyed_map is None else f'the latest map is {map_key} ns'
                 raise PlanRequestError(Codes.MAP_TIMEOUT, f'no semantic map of stamp {min_key} ns '
                                        f'or later within {wait_s:.1f} s ({have}; is '
                                        'mapping_node running?)')
-            return self._map, self._store, set(self._visited)
+            store = SmallObjectStore() if keyed_store is None else keyed_store[1]
+            return keyed_map[1], store, set(self._visited)
+
+
+def _keyed_map(msg: Any) -> tuple[int, SemanticMap]:
+    return header_ns(msg), semantic_map_from_msg(msg)
+
+
+def _keyed_store(msg: Any) -> tuple[int, SmallObjectStore]:
+    return header_ns(msg), store_from_msg(msg)
 
 
 def blocked_transitions(request: PlanToObject.Request) -> set[tuple[int, int, int]]:
