@@ -34,6 +34,12 @@ For every subgoal in order:
   ``bad interact mask``: the instance under it is out of reach, or is not one the action can
   take) is tried again at once with the mask of another instance of the same type in view (the
   mask source passes over the instances already tried), at most ``instance_retries`` more.
+- **Approach** (``approach_moves``, planner navigation only): when every instance in view was
+  refused for its mask, the agent walks towards the first of them (sidesteps to keep it in the
+  middle of the view) and tries the action again once the growth of its mask says it is within
+  reach, a MoveAhead is blocked, or after ``approach_moves`` moves (:mod:`.approach`); once
+  per interaction subgoal. The waypoint of a small object is where it was seen, which can be
+  metres away.
 - **Revisiting the reading** (``revisit_readings``): when an interaction fails at its first
   action (its object is in view at none of the horizons tried, or every instance in view was
   refused: nothing in the world changed) and the navigation before it carries
@@ -63,6 +69,7 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 
 from amslam_common.map_frame import MapPose
+from amslam_mapping.observations import Detection
 from amslam_planning.horizon_search import (
     HorizonSearch,
     backtrack_horizons,
@@ -70,6 +77,7 @@ from amslam_planning.horizon_search import (
     random_horizon,
 )
 
+from .approach import LOOK_DOWN_ROW, ReachEstimate, approach_actions, centroid
 from .interaction_policy import (
     ClosedLoopPolicy,
     InteractionContext,
@@ -207,6 +215,7 @@ class ExecutionConfig:
     revisit_readings: bool = True
     max_reading_revisits: int = 2
     instance_retries: int = 2
+    approach_moves: int = 8
     expert_renavigation: bool = True
     max_policy_steps: int = 12
 
@@ -221,8 +230,9 @@ class ExecutionConfig:
             raise ValueError('expert_displacement_cells must be >= 0')
         if self.max_steps < 1 or self.max_failures < 1 or self.max_replans < 0:
             raise ValueError('max_steps and max_failures must be >= 1, max_replans >= 0')
-        if self.max_reading_revisits < 0 or self.instance_retries < 0:
-            raise ValueError('max_reading_revisits and instance_retries must be >= 0')
+        if self.max_reading_revisits < 0 or self.instance_retries < 0 or self.approach_moves < 0:
+            raise ValueError('max_reading_revisits, instance_retries and approach_moves must be '
+                             '>= 0')
         if self.max_policy_steps < 1:
             raise ValueError('max_policy_steps must be >= 1')
 
@@ -281,6 +291,7 @@ class ExecutionPhase:
         self._blocked: list[tuple[int, int, int]] = []
         self._last_action = ''
         self._renamed: dict[str, str] = {}
+        self._approach_left = True
 
     # -- the phase ------------------------------------------------------------------------------
     def run(self, subgoals: Sequence[Subgoal], episode_key: Sequence[int] = ()) -> ExecutionResult:
@@ -536,6 +547,7 @@ class ExecutionPhase:
         # action after it); a later subgoal without a navigation of its own does not inherit it
         lead = self._nav.object_ids if self._nav.interactions == 0 else ()
         self._nav.interactions += 1
+        self._approach_left = True  # one approach per interaction subgoal (each try is a failure)
         ctx = InteractionContext(s.held_type, s.held_id, self._nav.target, self._nav.container,
                                  lead)
         if isinstance(self.policy, ClosedLoopPolicy):
@@ -723,23 +735,72 @@ class ExecutionPhase:
 
     def _try_step(self, st: InteractionStep, ctx: InteractionContext, horizon: int) -> bool:
         """Execute ``st`` with its type's mask; refused for the mask, with another instance's
-        (``instance_retries``)."""
+        (``instance_retries``), then closer to the first refused one (``approach_moves``)."""
         prefer = st.object_id or (ctx.held_id if st.reacquire else '')
         tried: list[str] = []
+        refused: Detection | None = None
         while True:
             det = self.masks.mask(st.object_type, prefer, tuple(tried))
             if det is None:
                 self._note(f"h {horizon}: no {'other ' if tried else ''}{st.object_type} mask "
                            f'({self.masks.last_message})')
-                return False
+                return refused is not None and self._approach(st, refused)
             out = self._step(st.action, det.mask)
             if out.success:
                 return True
             self._note(f'h {horizon}: {st} failed: {out.message}')
-            if (not out.message.startswith(BAD_MASK) or det.object_id is None
-                    or len(tried) >= self.config.instance_retries):
+            if not out.message.startswith(BAD_MASK):
                 return False
+            refused = refused or det
+            if det.object_id is None or len(tried) >= self.config.instance_retries:
+                return self._approach(st, refused)
             tried.append(det.object_id)
+
+    def _approach(self, st: InteractionStep, refused: Detection) -> bool:
+        """Walk towards the refused instance and try ``st`` again (module docstring)."""
+        if (self.config.navigation != 'planner' or self.config.approach_moves <= 0
+                or not self._approach_left):
+            return False
+        self._approach_left = False
+        det, estimate, moves = refused, ReachEstimate(int(refused.mask.sum())), 0
+        why = f'{self.config.approach_moves} moves made'
+        while moves < self.config.approach_moves:
+            actions = approach_actions(det.mask)
+            blocked = self._approach_move(actions)
+            moves += 1
+            if blocked:
+                why = 'blocked ahead'
+            low = centroid(det.mask)[0] > LOOK_DOWN_ROW
+            if low and self.robot.state().horizon < 60:
+                self._step('LookDown')  # it sinks in the view as the agent nears it
+            found = self.masks.mask(st.object_type, det.object_id or '')
+            if found is None and not low and self.robot.state().horizon < 60:
+                self._step('LookDown')
+                found = self.masks.mask(st.object_type, det.object_id or '')
+            if found is None:
+                self._note(f'approach {st.object_type}: lost from view after {moves} move(s)')
+                return False
+            det = found
+            estimate.moved(actions, int(det.mask.sum()))
+            if blocked or estimate.within_reach():
+                if not blocked:
+                    why = f'estimated {estimate.distance_m():.2f} m away'
+                break
+        out = self._step(st.action, det.mask)
+        self._note(f'approach {st.object_type} ({moves} move(s), {why}): {st} '
+                   + ('succeeded' if out.success else f'failed: {out.message}'))
+        return out.success
+
+    def _approach_move(self, actions: tuple[str, ...]) -> bool:
+        """One approach step; True when its MoveAhead was blocked (a sidestep turns back)."""
+        for k, action in enumerate(actions):
+            out = self._step(action)
+            if out.success:
+                continue
+            if action == 'MoveAhead' and k > 0:  # facing sideways: face the object again
+                self._run_actions(actions[k + 1:])
+            return True
+        return False
 
     def _renavigate(self, step: InteractionStep, ctx: InteractionContext) -> bool:
         """ORACLE (expert navigation only): the expert's route from the current state to where
