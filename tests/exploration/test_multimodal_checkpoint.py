@@ -31,7 +31,10 @@ def test_sidecar_says_how_it_was_made(shipped) -> None:  # type: ignore[no-untyp
     assert meta['time']['train_s'] <= 45 * 60 + 60
     assert meta['parameters'] == sum(p.numel() for p in model.parameters())
     assert len(vocab) == model.config.vocab_size
-    assert 0.0 < meta['metrics']['selection']['accuracy'] <= 1.0
+    # the shipped run (25 epochs, 4520 steps): 0.799 next-action accuracy, Stop recall 0.46
+    assert 0.78 <= meta['metrics']['selection']['accuracy'] <= 1.0
+    assert meta['metrics']['selection']['recall_Stop'] >= 0.3
+    assert 0.0 < meta['stop_threshold'] < 1.0   # chosen on the selection floor plans
 
 
 def test_fixed_sample_answers_as_recorded(shipped) -> None:  # type: ignore[no-untyped-def]
