@@ -174,3 +174,17 @@ def test_navigation_subgoals_from_a_reader() -> None:
     assert [(s.instruction, s.next_instruction, s.target, s.container) for s in subgoals] == [
         ('go left', 'pick up the apple', 'Apple', ''), ('go right', 'put', 'Apple', '')]
 
+
+
+def test_cells_visited_past_the_map_edge_are_left_out() -> None:
+    """The agent can walk off the 37 x 37 map (a real episode did, at row 37): the free
+    cells are the map's, the visited ones within it."""
+    policy = SemanticSearchPolicy(LocationPrior({}))
+    policy.visited = {(18, 18), (GRID_SIZE, 5), (-1, 3), (4, GRID_SIZE + 2)}
+    nav = np.zeros((GRID_SIZE, GRID_SIZE), bool)
+    obs = ExplorationObservation(map_pose=(18, 18, 0), horizon_deg=30,
+                                 explored_area=np.zeros((GRID_SIZE, GRID_SIZE), np.float32),
+                                 navigable=nav)
+    free = policy._free(obs)
+    assert free is not None and free.shape == nav.shape
+    assert free.sum() == 1 and free[18, 18]

@@ -265,8 +265,10 @@ class SemanticSearchPolicy(ExplorationPolicy):
         if obs.navigable is None:
             return None
         free = np.asarray(obs.navigable, dtype=bool).copy()
+        h, w = free.shape
         for r, c in self.visited:
-            free[r, c] = True
+            if 0 <= r < h and 0 <= c < w:  # the agent can walk past the map's edge
+                free[r, c] = True
         return free
 
     def found(self, sg: ExplorationSubgoal, obs: ExplorationObservation) -> bool:
