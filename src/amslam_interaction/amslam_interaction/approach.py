@@ -31,6 +31,8 @@ REACH_M = 1.4  # a little inside the simulator's 1.5 m visibility distance
 LEFT = ('RotateLeft', 'MoveAhead', 'RotateRight')
 RIGHT = ('RotateRight', 'MoveAhead', 'RotateLeft')
 AHEAD = ('MoveAhead',)
+LOOK_DOWN_ROW = 0.7
+"""A mask whose centroid is below this fraction of the image height: look down after a move."""
 
 
 def centroid(mask: np.ndarray) -> tuple[float, float]:
@@ -69,16 +71,10 @@ class ReachEstimate:
         """The estimated remaining distance, or None while the mask has not grown."""
         if self.straight_moves == 0 or self.first_area <= 0 or self.area <= self.first_area:
             return None
-        r = math.sqrt(self.area / self.first_area)
-        if r <= 1.0 + 1e-6:
-            return None
+        r = math.sqrt(self.area / self.first_area)  # > 1: the mask has grown
         start = STEP_M * self.straight_moves * r / (r - 1.0)
         return max(0.0, start - STEP_M * self.straight_moves)
 
     def within_reach(self) -> bool:
         d = self.distance_m()
         return d is not None and d <= REACH_M
-
-
-LOOK_DOWN_ROW = 0.7
-"""A mask whose centroid is below this fraction of the image height: look down after a move."""

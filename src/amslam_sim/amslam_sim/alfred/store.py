@@ -23,11 +23,17 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+import amslam_common.alfred_ids
+import amslam_sim.world.geometry
+from amslam_sim.alfred import coords, evidence, store_cache
 from amslam_sim.alfred import data as alfred_data
 from amslam_sim.alfred.data import SPLIT_PREFIX, AlfredDataError
 from amslam_sim.alfred.evidence import EvidenceCollector, FloorPlanEvidence
 
 Trajectory = dict[str, Any]
+_CODE = (alfred_data, coords, evidence, store_cache, amslam_sim.world.geometry,
+         amslam_common.alfred_ids)
+"""The modules (besides this one) whose source makes a read: part of the cache key."""
 
 
 @dataclass(frozen=True)
@@ -53,17 +59,13 @@ class AlfredStore:
     _evidence: dict[str, FloorPlanEvidence] = field(default_factory=dict)
 
     @classmethod
-    def load(cls, root: Path, cache: bool = True) -> AlfredStore:
+    def load(cls, root: Path) -> AlfredStore:
         """The store of ``root``: from the disk cache when it holds this data (see
-        :mod:`amslam_sim.alfred.store_cache`), else read (and cached)."""
-        if not cache:
-            return cls.read(root)
-        from amslam_sim.alfred import coords, evidence, store_cache
-
-        code = [Path(m.__file__ or '') for m in (alfred_data, coords, evidence, store_cache)]
-        code.append(Path(__file__))
+        :mod:`amslam_sim.alfred.store_cache`), else read (and cached); :meth:`read` never uses
+        the cache."""
         return store_cache.cached(
-            root, code, lambda: cls.read(root),
+            root, [Path(m.__file__ or '') for m in _CODE] + [Path(__file__)],
+            lambda: cls.read(root),
             lambda value: isinstance(value, AlfredStore) and value.root == root)
 
     @classmethod
