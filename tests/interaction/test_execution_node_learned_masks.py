@@ -27,7 +27,10 @@ def test_learned_masks_read_the_camera_and_call_no_oracle(tmp_path) -> None:
                      or alive_or_log(process, tmp_path, 'execution_learned'), 60, 'service')
             assert not alive_or_log(process, tmp_path, 'execution_learned')
             wait_for(lambda: camera.get_subscription_count() > 0, 10, 'camera subscription')
-            log = (tmp_path / 'execution_learned.log').read_text()
+            # The ready line is logged after the service is created: wait for it, do not race it.
+            log_path = tmp_path / 'execution_learned.log'
+            wait_for(lambda: 'execution_node ready' in log_path.read_text(), 20, 'the ready line')
+            log = log_path.read_text()
             assert 'mask_source=learned' in log
             calls = log.split('; calls ', 1)[1].splitlines()[0]
             assert not [s for s in ORACLE_SERVICES if s in calls], calls
