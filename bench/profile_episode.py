@@ -16,7 +16,9 @@ then the episodes named. Reports, per agent step (simulator steps of both phases
   CPU), each sample put in one category by its innermost frame that names one: render,
   simulation, mapping, planning, exploration, execution, message conversion, DDS transport
   (publish = serialise + send, take = receive + deserialise), the rclpy executor, other Python.
-- the nodes' own stage timers (``timing_log_every``): their last line each.
+- the nodes' own stage timers (``timing_log_every``): their last line each;
+- with ``--idle-s``, each thread's CPU per second of an idle graph afterwards: what runs on a
+  clock (Fast DDS heartbeats and announcements, executor wake-ups) rather than per step.
 """
 
 from __future__ import annotations
@@ -116,6 +118,9 @@ def main() -> int:
     parser.add_argument('--run-root', type=Path, default=Path('runs'))
     parser.add_argument('--domain-id', type=int, default=None)
     parser.add_argument('--ready-timeout', type=float, default=120.0)
+    parser.add_argument('--idle-s', type=float, default=0.0,
+                        help='then measure each thread\'s CPU for this long with no episode '
+                             'running (ms of CPU per second: the cost that runs on a clock)')
     args = parser.parse_args()
     args.command = 'profile'
     chosen = with_timing(variant(args.variant), 100)
@@ -179,6 +184,21 @@ def main() -> int:
                 overall.update(per_node)
             report['cpu_ms_per_step_by_category_all'] = {
                 k: round(v, 2) for k, v in overall.most_common()}
+        if args.idle_s > 0:
+            idle_before = {name: cpu_seconds(pid) for name, pid in pids.items()}
+            start = time.monotonic()
+            time.sleep(args.idle_s)  # the measurement itself: CPU spent while nothing happens
+            elapsed = time.monotonic() - start
+            idle_after = {name: cpu_seconds(pid) for name, pid in pids.items()}
+            idle: dict[str, Any] = {}
+            for name in pids:
+                threads = {t: idle_after[name].get(t, 0.0) - idle_before[name].get(t, 0.0)
+                           for t in idle_after[name]}
+                idle[name] = {'total': round(1000 * sum(threads.values()) / elapsed, 2),
+                              'threads': {t: round(1000 * s / elapsed, 2)
+                                          for t, s in sorted(threads.items()) if s > 0}}
+            report['idle_cpu_ms_per_s'] = idle
+            report['idle_cpu_ms_per_s_all'] = round(sum(v['total'] for v in idle.values()), 2)
         report['stage_timers'] = last_timing(launcher.log_dir)
         report['load_before'] = [round(x, 2) for x in load_before]
         report['load_after'] = [round(x, 2) for x in os.getloadavg()]

@@ -259,20 +259,24 @@ class MappingNode(Node):
         return CameraFrame(int(state.horizon), rgb, depth, ids)
 
     def _publish(self, stamp: Any) -> None:
+        """What exploration waits for first (the map, the explored area), then the sightings,
+        then the OccupancyGrid ``/map`` for viewers: off the step's critical path, and only
+        computed while someone subscribes to it (a viewer that joins gets the next step's)."""
         timer = self.timer
         with timer('preview'):
             current = self.pipeline.current_map()
         explored = self.pipeline.explored
         with timer('publish map'):
             self.pub_map.publish(semantic_map_to_msg(current.confidences, stamp))
-        with timer('publish grid'):
-            grid = occupancy_grid(current.navigable(),
-                                  observed_cells(current.confidences,
-                                                 explored.allocentric(False)))
-            self.pub_grid.publish(occupancy_to_msg(grid, stamp))
         with timer('publish explored, sightings'):
             self.pub_explored.publish(explored_to_msg(explored, stamp))
             self.pub_objects.publish(store_to_msg(self.pipeline.store, stamp))
+        if self.pub_grid.get_subscription_count() > 0:
+            with timer('publish grid'):
+                grid = occupancy_grid(current.navigable(),
+                                      observed_cells(current.confidences,
+                                                     explored.allocentric(False)))
+                self.pub_grid.publish(occupancy_to_msg(grid, stamp))
 
     def _warn_once(self, key: str, message: str) -> None:
         if key not in self._warned:

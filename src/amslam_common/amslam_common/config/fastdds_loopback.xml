@@ -5,8 +5,13 @@
   node's main(), the tests and the benchmarks unless AMSLAM_DDS_PROFILE says otherwise
   (see README, "Networking"). User data goes through shared memory where both ends are on this
   host (SHM locators are announced because no UDP default unicast list overrides them), else
-  UDP on 127.0.0.1. Writers send heartbeats every 50 ms so a lost fragment of a large sample
-  is repaired at once instead of after Fast DDS's default 3 s. The shared-memory segment of each
+  UDP on 127.0.0.1. Writers send heartbeats every 100 ms so a lost fragment of a large sample
+  is repaired at once instead of after Fast DDS's default 3 s (50 ms cost each node about 1 %
+  of a core in its event thread while an episode runs). Participants announce themselves every
+  2 s once their 10 initial announcements (50 ms apart) are out: a new participant (a ros2
+  command, a restarted node) is answered at once anyway (bench: 0.4-0.6 s to see a running
+  node), and every 250 ms cost an idle graph 4 % of a core (bench/profile_episode.py, idle:
+  41 -> 10 ms of CPU per second). The shared-memory segment of each
   participant is 16 MB: one simulator step is about 1 MB (GT depth 360 kB, GT ids 360 kB, RGB
   270 kB), more than Fast DDS's default 512 kB segment, which held the depth and id images back
   until readers freed it (mapping got them 10+ ms after the step's agent state; bench/episode.py
@@ -41,11 +46,12 @@
           <transport_id>amslam_udp_loopback</transport_id>
         </userTransports>
         <builtin>
-          <!-- Without a discovery daemon every ros2 command is a new participant: announce
-               often so that peers answer it within a fraction of a second. -->
+          <!-- Without a discovery daemon every ros2 command is a new participant: its
+               initial announcements come fast, so that peers answer it within a fraction of
+               a second. -->
           <discovery_config>
             <leaseDuration><sec>10</sec></leaseDuration>
-            <leaseAnnouncement><sec>0</sec><nanosec>250000000</nanosec></leaseAnnouncement>
+            <leaseAnnouncement><sec>2</sec></leaseAnnouncement>
             <initialAnnouncements>
               <count>10</count>
               <period><sec>0</sec><nanosec>50000000</nanosec></period>
@@ -62,7 +68,7 @@
     </participant>
     <data_writer profile_name="amslam_writer" is_default_profile="true">
       <times>
-        <heartbeatPeriod><sec>0</sec><nanosec>50000000</nanosec></heartbeatPeriod>
+        <heartbeatPeriod><sec>0</sec><nanosec>100000000</nanosec></heartbeatPeriod>
       </times>
     </data_writer>
   </profiles>
