@@ -82,8 +82,10 @@ class SegmenterNet(nn.Module):
         self.register_buffer('mean', torch.tensor(self.MEAN).view(1, 3, 1, 1), persistent=False)
         self.register_buffer('std', torch.tensor(self.STD).view(1, 3, 1, 1), persistent=False)
 
-    def forward(self, rgb: torch.Tensor) -> torch.Tensor:
-        """``[B, 3, S, S]`` in [0, 1] -> ``[B, C + 1, S, S]`` (type logits, boundary logit)."""
+    def forward(self, rgb: torch.Tensor, full_size: bool = True) -> torch.Tensor:
+        """``[B, 3, S, S]`` in [0, 1] -> ``[B, C + 1, S, S]`` (type logits, boundary logit);
+        ``full_size=False``: the head's own ``[B, C + 1, S/2, S/2]`` (training computes its loss
+        there: the upsampled 109-channel loss was half of a training step's time)."""
         x = self.stem((rgb - self.mean) / self.std)
         skips = [x]
         for block in self.down:
@@ -93,8 +95,10 @@ class SegmenterNet(nn.Module):
         for k in range(len(self.down) - 1, -1, -1):
             x = F.interpolate(x, scale_factor=2.0, mode='nearest')
             x = self.refine[k](x + self.skip[k](skips[k]))
-        return F.interpolate(self.head(x), size=rgb.shape[-2:], mode='bilinear',
-                             align_corners=False)
+        logits = self.head(x)
+        if not full_size:
+            return logits
+        return F.interpolate(logits, size=rgb.shape[-2:], mode='bilinear', align_corners=False)
 
     def memory_format(self, channels_last: bool) -> SegmenterNet:
         """The weights in channels-last layout (faster convolutions on CPU) or the default."""

@@ -50,6 +50,7 @@ class TrainSettings:
     boundary_pos_weight: float = 5.0
     class_weight_power: float = 0.5
     max_class_weight: float = 20.0
+    loss_stride: int = 2
     checkpoints_at: tuple[float, ...] = (0.6, 0.8, 1.0)
     selection_frames: int = 600
     widths: tuple[int, ...] = (24, 32, 64, 96, 128)
@@ -114,12 +115,26 @@ def augment(rgb: torch.Tensor, targets: torch.Tensor, generator: torch.Generator
     return (rgb * (gain * tint).to(rgb.device)).clamp_(0.0, 1.0), targets
 
 
+def loss_targets(targets: torch.Tensor, stride: int) -> tuple[torch.Tensor, torch.Tensor]:
+    """Packed ``targets [B, S, S]`` -> (class ``[B, S/k, S/k]``, boundary ``float [B, S/k,
+    S/k]``) at ``stride`` k: the class of each k x k block's first pixel, and a boundary
+    wherever any pixel of the block is one (seams are one pixel wide)."""
+    classes = targets[:, ::stride, ::stride] & (BOUNDARY_BIT - 1)
+    boundary = ((targets & BOUNDARY_BIT) > 0).float()
+    if stride > 1:
+        boundary = F.max_pool2d(boundary[:, None], stride, stride)[:, 0]
+    return classes, boundary
+
+
 def loss_terms(logits: torch.Tensor, targets: torch.Tensor, weights: torch.Tensor,
                settings: TrainSettings) -> tuple[torch.Tensor, torch.Tensor]:
-    """(type loss, boundary loss) of ``logits [B, C + 1, S, S]`` against packed ``targets
-    [B, S, S]`` (int64)."""
-    classes = targets & (BOUNDARY_BIT - 1)
-    boundary = ((targets & BOUNDARY_BIT) > 0).float()
+    """(type loss, boundary loss) of ``logits [B, C + 1, S/k, S/k]`` (k =
+    ``settings.loss_stride``; the network's ``full_size=False`` output for k = 2) against
+    packed ``targets [B, S, S]`` (int64)."""
+    classes, boundary = loss_targets(targets, settings.loss_stride)
+    if logits.shape[-2:] != classes.shape[-2:]:
+        raise ValueError(f'logits {tuple(logits.shape)} do not match the targets at stride '
+                         f'{settings.loss_stride}: {tuple(classes.shape)}')
     ce = F.cross_entropy(logits[:, :N_CLASSES], classes, weight=weights)
     pos = torch.tensor(settings.boundary_pos_weight, device=logits.device)
     bce = F.binary_cross_entropy_with_logits(logits[:, N_CLASSES], boundary, pos_weight=pos)
@@ -193,7 +208,8 @@ def train(train_frames: Frames, validation: Frames, settings: TrainSettings,
         if dev.type == 'cpu':
             rgb = rgb.contiguous(memory_format=torch.channels_last)
         net.train()
-        ce, bce = loss_terms(net(rgb), targets, weights, settings)
+        ce, bce = loss_terms(net(rgb, full_size=settings.loss_stride == 1), targets, weights,
+                             settings)
         loss = ce + settings.boundary_weight * bce
         opt.zero_grad(set_to_none=True)
         loss.backward()
