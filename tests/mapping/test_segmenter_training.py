@@ -52,5 +52,5 @@ def test_a_fixed_batch_is_fitted() -> None:
         opt.zero_grad()
         (ce + bce).backward()
         opt.step()
-        losses.append(float(ce))
+        losses.append(float(ce.detach()))
     assert losses[-1] < 0.5 * losses[0]
