@@ -8,10 +8,9 @@
   UDP on 127.0.0.1. Writers send heartbeats every 100 ms so a lost fragment of a large sample
   is repaired at once instead of after Fast DDS's default 3 s (50 ms cost each node about 1 %
   of a core in its event thread while an episode runs). Participants announce themselves every
-  2 s once their 10 initial announcements (50 ms apart) are out: a new participant (a ros2
-  command, a restarted node) is answered at once anyway (bench: 0.4-0.6 s to see a running
-  node), and every 250 ms cost an idle graph 4 % of a core (bench/profile_episode.py, idle:
-  41 -> 10 ms of CPU per second). The shared-memory segment of each
+  250 ms: an idle graph spends about 4 % of a core on it (bench/profile_episode.py, idle), and
+  2 s halved that but left a new participant (a ros2 command, ros2 bag record) without its
+  peers for up to 2 s (five ros2cli tests failed on it). The shared-memory segment of each
   participant is 16 MB: one simulator step is about 1 MB (GT depth 360 kB, GT ids 360 kB, RGB
   270 kB), more than Fast DDS's default 512 kB segment, which held the depth and id images back
   until readers freed it (mapping got them 10+ ms after the step's agent state; bench/episode.py
@@ -46,12 +45,11 @@
           <transport_id>amslam_udp_loopback</transport_id>
         </userTransports>
         <builtin>
-          <!-- Without a discovery daemon every ros2 command is a new participant: its
-               initial announcements come fast, so that peers answer it within a fraction of
-               a second. -->
+          <!-- Without a discovery daemon every ros2 command is a new participant: announce
+               often so that peers answer it within a fraction of a second. -->
           <discovery_config>
             <leaseDuration><sec>10</sec></leaseDuration>
-            <leaseAnnouncement><sec>2</sec></leaseAnnouncement>
+            <leaseAnnouncement><sec>0</sec><nanosec>250000000</nanosec></leaseAnnouncement>
             <initialAnnouncements>
               <count>10</count>
               <period><sec>0</sec><nanosec>50000000</nanosec></period>
