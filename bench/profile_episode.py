@@ -72,6 +72,19 @@ def cpu_seconds(pid: int) -> dict[str, float]:
     return dict(out)
 
 
+def cpu_ms_per(before: dict[str, dict[str, float]], after: dict[str, dict[str, float]],
+               units: float) -> dict[str, Any]:
+    """Per process: milliseconds of CPU per unit (agent step, second) between two
+    :func:`cpu_seconds` readings, in all and by thread."""
+    out: dict[str, Any] = {}
+    for name, now in after.items():
+        threads = {t: s - before[name].get(t, 0.0) for t, s in now.items()}
+        out[name] = {'total': round(1000 * sum(threads.values()) / units, 2),
+                     'threads': {t: round(1000 * s / units, 2)
+                                 for t, s in sorted(threads.items()) if s > 0}}
+    return out
+
+
 def category(stack: list[str]) -> str:
     for frame in reversed(stack):
         for name, needles in CATEGORIES:
@@ -160,13 +173,7 @@ def main() -> int:
         report['wall_s'] = round(wall, 2)
         report['wall_ms_per_step'] = {p: round(1000 * s / steps, 2) for p, s in phases.items()}
         report['wall_ms_per_step']['total'] = round(1000 * wall / steps, 2)
-        cpu: dict[str, Any] = {}
-        for name in pids:
-            threads = {t: cpu_after[name].get(t, 0.0) - cpu_before[name].get(t, 0.0)
-                       for t in cpu_after[name]}
-            cpu[name] = {'total': round(1000 * sum(threads.values()) / steps, 2),
-                         'threads': {t: round(1000 * s / steps, 2)
-                                     for t, s in sorted(threads.items()) if s > 0}}
+        cpu = cpu_ms_per(cpu_before, cpu_after, steps)
         cpu['orchestrator'] = {'total': round(1000 * own / steps, 2)}
         report['cpu_ms_per_step'] = cpu
         report['cpu_ms_per_step_all'] = round(sum(v['total'] for v in cpu.values()), 2)
@@ -190,13 +197,7 @@ def main() -> int:
             time.sleep(args.idle_s)  # the measurement itself: CPU spent while nothing happens
             elapsed = time.monotonic() - start
             idle_after = {name: cpu_seconds(pid) for name, pid in pids.items()}
-            idle: dict[str, Any] = {}
-            for name in pids:
-                threads = {t: idle_after[name].get(t, 0.0) - idle_before[name].get(t, 0.0)
-                           for t in idle_after[name]}
-                idle[name] = {'total': round(1000 * sum(threads.values()) / elapsed, 2),
-                              'threads': {t: round(1000 * s / elapsed, 2)
-                                          for t, s in sorted(threads.items()) if s > 0}}
+            idle = cpu_ms_per(idle_before, idle_after, elapsed)
             report['idle_cpu_ms_per_s'] = idle
             report['idle_cpu_ms_per_s_all'] = round(sum(v['total'] for v in idle.values()), 2)
         report['stage_timers'] = last_timing(launcher.log_dir)
