@@ -8,6 +8,7 @@ from __future__ import annotations
 import threading
 import time
 
+import pytest
 from std_msgs.msg import Int32
 from std_srvs.srv import Trigger
 
@@ -125,3 +126,76 @@ def test_the_lean_executor_runs_timers_guards_clients_and_tasks() -> None:
         executor.shutdown()
     finally:
         rclpy.try_shutdown(context=ctx)
+
+
+def test_a_deferred_subscription_is_read_in_batches_and_caught_up_before_a_service() -> None:
+    import rclpy
+    from rclpy.callback_groups import MutuallyExclusiveCallbackGroup
+    from rclpy.context import Context
+    from rclpy.duration import Duration
+    from rclpy.executors import SingleThreadedExecutor
+
+    from amslam_common.lean_executor import defer
+
+    server_ctx, client_ctx = Context(), Context()
+    rclpy.init(context=server_ctx)
+    rclpy.init(context=client_ctx)
+    try:
+        node = rclpy.create_node('deferred_server', context=server_ctx)
+        seen: list[int] = []
+        at_call: list[int] = []
+
+        def on_call(_req: Trigger.Request, res: Trigger.Response) -> Trigger.Response:
+            at_call.append(len(seen))  # no waiting: what was read before the call began
+            res.success = True
+            return res
+
+        topics = MutuallyExclusiveCallbackGroup()
+        sub = defer(node.create_subscription(Int32, '/deferred/n', lambda m: seen.append(m.data),
+                                             50, callback_group=topics), period_s=30.0)
+        node.create_service(Trigger, '/deferred/call', on_call,
+                            callback_group=MutuallyExclusiveCallbackGroup())
+        executor = LeanExecutor(num_threads=2, context=server_ctx)
+        passes = [0]
+        original_wait = executor._wait
+
+        def counting_wait(timeout_nsec: int):  # type: ignore[no-untyped-def]
+            passes[0] += 1
+            return original_wait(timeout_nsec)
+
+        executor._wait = counting_wait  # type: ignore[method-assign]
+        executor.add_node(node)
+        spinner = threading.Thread(target=executor.spin, daemon=True)
+        spinner.start()
+
+        peer = rclpy.create_node('deferred_client', context=client_ctx)
+        peer_exec = SingleThreadedExecutor(context=client_ctx)
+        peer_exec.add_node(peer)
+        pub = peer.create_publisher(Int32, '/deferred/n', 50)
+        client = peer.create_client(Trigger, '/deferred/call')
+        assert client.wait_for_service(timeout_sec=30.0)
+        deadline = time.monotonic() + 30.0
+        while pub.get_subscription_count() < 1 and time.monotonic() < deadline:
+            peer_exec.spin_once(timeout_sec=0.05)
+        pub.publish(Int32(data=0))  # the first after a quiet spell is read at once
+        deadline = time.monotonic() + 30.0
+        while not seen and time.monotonic() < deadline:
+            peer_exec.spin_once(timeout_sec=0.01)
+        assert seen == [0]
+        before = passes[0]
+        for i in range(1, 30):  # one message per 5 ms: without deferring, a pass for each
+            pub.publish(Int32(data=i))
+            peer_exec.spin_once(timeout_sec=0.005)
+        assert pub.wait_for_all_acked(Duration(seconds=30))  # all 30 wait in the history
+        assert passes[0] - before <= 3 and seen == [0]  # none read: the period is 30 s
+        future = client.call_async(Trigger.Request())
+        peer_exec.spin_until_future_complete(future, timeout_sec=60.0)
+        assert future.done() and future.result().success
+        assert at_call == [30] and seen == list(range(30))  # caught up, in order
+        executor.shutdown()
+        spinner.join(timeout=10.0)
+        with pytest.raises(ValueError):
+            defer(sub, period_s=0.0)
+    finally:
+        rclpy.try_shutdown(context=client_ctx)
+        rclpy.try_shutdown(context=server_ctx)

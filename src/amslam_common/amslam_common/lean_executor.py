@@ -18,6 +18,15 @@ services stay in the spinning thread, so a blocked service callback still gets t
 waits for. Callbacks that run in the spinning thread must not block (in amslam they store a
 message and notify).
 
+A subscription marked with :func:`defer` is read in batches while none of the node's pooled
+services runs: it joins the wait set at most once per its period, and then every message that
+waited is taken in order (a KEEP_LAST history of ``depth`` keeps them; a latched depth-1 topic
+gives its newest). A pooled service of the node starts only once they have been read (so it
+sees every message that arrived before its request, as without deferring), and while it runs
+(the node's phase, or a request that needs the topic now) they are read at every pass. The
+planner and execution nodes, idle through the exploration phase, and the exploration node,
+idle through the execution phase, so stop waking for every step's messages.
+
 Tasks (coroutines awaiting futures, ``create_task``) run in the spinning thread as rclpy's own
 executors run them. ``AMSLAM_EXECUTOR=rclpy`` (:func:`stock_rclpy`) gives the nodes rclpy's own
 executors and QoS event handlers instead (to compare, or if a newer rclpy changes what this
@@ -27,6 +36,7 @@ relies on).
 from __future__ import annotations
 
 import os
+import time
 from collections.abc import Callable
 from concurrent.futures import Future as PoolFuture
 from concurrent.futures import ThreadPoolExecutor
@@ -35,9 +45,10 @@ from typing import Any
 
 from rclpy.callback_groups import MutuallyExclusiveCallbackGroup, ReentrantCallbackGroup
 from rclpy.exceptions import InvalidHandle
-from rclpy.executors import Executor, ExternalShutdownException, TimeoutObject
+from rclpy.executors import Executor, ExternalShutdownException, TimeoutObject, await_or_execute
 from rclpy.impl.implementation_singleton import rclpy_implementation as _rclpy
 from rclpy.service import Service
+from rclpy.subscription import Subscription
 from rclpy.task import Task
 from rclpy.utilities import timeout_sec_to_nsec
 from rclpy.waitable import NumberOfEntities
@@ -45,6 +56,25 @@ from rclpy.waitable import NumberOfEntities
 EXECUTOR_ENV = 'AMSLAM_EXECUTOR'
 # Groups whose can_execute does not depend on the entity: asked once per pass.
 _PLAIN_GROUPS = (MutuallyExclusiveCallbackGroup, ReentrantCallbackGroup)
+# The attribute :func:`defer` sets on a subscription: its batch period in seconds.
+_DEFER_ATTR = '_amslam_defer_s'
+DEFAULT_DEFER_S = 0.1
+
+
+def defer(subscription: Any, period_s: float = DEFAULT_DEFER_S) -> Any:
+    """Mark ``subscription`` to be read in batches, at most every ``period_s``, while none of
+    its node's pooled services runs (:class:`LeanExecutor`; rclpy's own executors ignore the
+    mark). Its QoS history must hold what is published in one period (``STEP_QOS`` keeps 50
+    steps). Returns the subscription."""
+    if period_s <= 0:
+        raise ValueError(f'defer period must be positive, got {period_s}')
+    setattr(subscription, _DEFER_ATTR, float(period_s))
+    return subscription
+
+
+def deferred_period(entity: Any) -> float | None:
+    """The batch period :func:`defer` gave ``entity``, or None."""
+    return getattr(entity, _DEFER_ATTR, None)
 
 
 class _NoWake:
@@ -79,6 +109,26 @@ def _handler(executor: Executor, entity: Any, take: Callable[[Any], Any], guard:
                 executor=executor)
 
 
+def _take_all(sub: Any) -> Callable[[], Any] | None:
+    """Take every message waiting on ``sub`` (oldest first): one callback call for each."""
+    messages = []
+    try:
+        with sub.handle:
+            while (info := sub.handle.take_message(sub.msg_type, sub.raw)) is not None:
+                messages.append((info[0],) if sub._callback_type is
+                                Subscription.CallbackType.MessageOnly else info)
+    except InvalidHandle:
+        return None
+    if not messages:
+        return None
+
+    async def _execute() -> None:
+        for args in messages:
+            await await_or_execute(sub.callback, *args)
+
+    return _execute
+
+
 class LeanExecutor(Executor):
     """One wait per pass, callbacks in the spinning thread, blocking services in a pool."""
 
@@ -89,6 +139,7 @@ class LeanExecutor(Executor):
         self._no_wake = _NoWake()
         self._owner_signature: tuple[tuple[int, ...], ...] = ()
         self._owner: dict[int, Any] = {}
+        self._deferred_due = 0.0  # monotonic time the deferred subscriptions are read next
 
     def shutdown(self, timeout_sec: float | None = None) -> bool:
         done = super().shutdown(timeout_sec)
@@ -115,6 +166,7 @@ class LeanExecutor(Executor):
                 continue
             if self._pool is not None and isinstance(entity, Service) \
                     and entity.callback_group is not node.default_callback_group:
+                self._catch_up(node)  # the service sees every message that arrived before it
                 self._pooled.append(self._pool.submit(_handler(self, entity, take, self._guard)))
                 continue
             task = _handler(self, entity, take, self._no_wake)
@@ -125,6 +177,16 @@ class LeanExecutor(Executor):
             elif task.exception() is not None:
                 raise task.exception()
         self._reap_pooled()
+
+    def _catch_up(self, node: Any) -> None:
+        """Take what waits on ``node``'s deferred subscriptions now, in the spinning thread."""
+        for sub in node.subscriptions:
+            if getattr(sub, _DEFER_ATTR, None) is None or sub._executor_event:
+                continue
+            task = _handler(self, sub, _take_all, self._no_wake)
+            task()
+            if task.done() and task.exception() is not None:
+                raise task.exception()
 
     def _run_tasks(self) -> None:
         """Run the tasks that wait to run or to resume (a task waiting for a future resumes
@@ -173,18 +235,31 @@ class LeanExecutor(Executor):
         conditions, clients, services, waitables)."""
         nodes = self.get_nodes()
         free: dict[int, bool] = {}
+        now = time.monotonic()
+        # deferred subscriptions: every pass while a pooled service runs, else once per period
+        read_deferred = bool(self._pooled) or now >= self._deferred_due
+        deferred_left_out = False
         subs: list[Any] = []
         timers: list[Any] = []
         clients: list[Any] = []
         services: list[Any] = []
         guards: list[Any] = []
         waitables: list[Any] = []
+        left_out: set[int] = set()  # the QoS event handlers of deferred subscriptions left out
         for node in nodes:
-            subs += [e for e in node.subscriptions if self._group_free(e, free)]
+            for e in node.subscriptions:
+                period = getattr(e, _DEFER_ATTR, None)
+                if period is not None and not read_deferred:
+                    # (Fast DDS wakes a wait set holding a subscription's events on its data)
+                    deferred_left_out = True
+                    left_out.update(id(h) for h in getattr(e, 'event_handlers', ()))
+                elif self._group_free(e, free):
+                    subs.append(e)
             timers += [e for e in node.timers if self._group_free(e, free)]
             clients += [e for e in node.clients if self._group_free(e, free)]
             services += [e for e in node.services if self._group_free(e, free)]
-            waitables += [e for e in node.waitables if self._group_free(e, free)]
+            waitables += [e for e in node.waitables
+                          if id(e) not in left_out and self._group_free(e, free)]
             for gc in node.guards:
                 if self._group_free(gc, free):
                     if gc._executor_triggered:
@@ -226,6 +301,9 @@ class LeanExecutor(Executor):
                 wait_set.add_guard_condition(entity.handle)
             for waitable in live_waitables:
                 waitable.add_to_wait_set(wait_set)
+            if deferred_left_out:  # wake when they are due
+                due_nsec = max(0, int((self._deferred_due - now) * 1e9))
+                timeout_nsec = due_nsec if timeout_nsec < 0 else min(timeout_nsec, due_nsec)
             wait_set.wait(timeout_nsec)
             if self._is_shutdown:
                 return []
@@ -248,8 +326,17 @@ class LeanExecutor(Executor):
         for tmr in live['timer']:
             if tmr.handle.pointer in ready_timers and tmr.handle.is_timer_ready():
                 ready.append((tmr, owner[id(tmr)], self._take_timer))
-        ready += [(s, owner[id(s)], self._take_subscription) for s in live['sub']
-                  if s.handle.pointer in ready_subs]
+        periods: list[float] = []  # of the deferred subscriptions read in this pass
+        for sub in live['sub']:
+            if sub.handle.pointer in ready_subs:
+                period = getattr(sub, _DEFER_ATTR, None)
+                if period is None:
+                    ready.append((sub, owner[id(sub)], self._take_subscription))
+                else:
+                    ready.append((sub, owner[id(sub)], _take_all))
+                    periods.append(period)
+        if periods and not self._pooled:  # the next batch after the shortest period
+            self._deferred_due = time.monotonic() + min(periods)
         ready += [(g, owner[id(g)], self._take_guard_condition) for g in guards
                   if g._executor_triggered]
         ready += [(c, owner[id(c)], self._take_client) for c in live['client']

@@ -43,6 +43,7 @@ from sensor_msgs.msg import Image
 
 from amslam_common.conversions import ImageFormatError, from_image_msg
 from amslam_common.episode_start import EpisodeStart, NoEpisodeStartError
+from amslam_common.lean_executor import defer
 from amslam_common.map_frame import MapPose, WorldPose
 from amslam_common.params import declare_parameters, param
 from amslam_common.qos import LATCHED_QOS, STEP_QOS
@@ -246,17 +247,18 @@ class ExplorationNode(Node):
         self.timer = StageTimer('step')
         self.world = TopicWorld(self)
         topics = MutuallyExclusiveCallbackGroup()
-        self.create_subscription(AgentState, '/amslam/agent_state', self._on_state, STEP_QOS,
-                                 callback_group=topics)
-        self.create_subscription(SemanticMap, '/amslam/semantic_map', self._on_map, LATCHED_QOS,
-                                 callback_group=topics)
-        self.create_subscription(ExploredArea, '/amslam/explored_area', self._on_explored,
-                                 LATCHED_QOS, callback_group=topics)
-        self.create_subscription(SmallObjectObservations, '/amslam/small_objects',
-                                 self._on_objects, LATCHED_QOS, callback_group=topics)
+        # read at every step during the exploration phase (the Explore service), in batches
+        # outside it
+        subscribe = [(AgentState, '/amslam/agent_state', self._on_state, STEP_QOS),
+                     (SemanticMap, '/amslam/semantic_map', self._on_map, LATCHED_QOS),
+                     (ExploredArea, '/amslam/explored_area', self._on_explored, LATCHED_QOS),
+                     (SmallObjectObservations, '/amslam/small_objects', self._on_objects,
+                      LATCHED_QOS)]
         if probe.frame_horizon_deg is not None:
-            self.create_subscription(Image, '/camera/image_raw', self._on_image, STEP_QOS,
-                                     callback_group=topics)
+            subscribe.append((Image, '/camera/image_raw', self._on_image, STEP_QOS))
+        for msg_type, topic, callback, qos in subscribe:
+            defer(self.create_subscription(msg_type, topic, callback, qos,
+                                           callback_group=topics))
         self.reader = ParserReader(self.params.parser_checkpoint_dir)
         self.pub_cmd = self.create_publisher(ExplorationCommand, '/amslam/exploration/cmd',
                                              STEP_QOS)

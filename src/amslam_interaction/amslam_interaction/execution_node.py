@@ -41,6 +41,7 @@ from sensor_msgs.msg import Image
 from amslam_common.calls import ServiceTimeoutError, call, wait_for_service
 from amslam_common.conversions import ImageFormatError, from_image_msg, to_image_msg
 from amslam_common.episode_start import EpisodeStart, NoEpisodeStartError
+from amslam_common.lean_executor import defer
 from amslam_common.map_frame import MapPose, WorldPose
 from amslam_common.params import declare_parameters, param
 from amslam_common.qos import LATCHED_QOS, STEP_QOS
@@ -298,10 +299,11 @@ class ExecutionNode(Node):
         topics = MutuallyExclusiveCallbackGroup()
         if (needs_camera(MASK_SOURCES, p.mask_source)  # learned parts only: the newest image
                 or needs_camera(INTERACTION_POLICIES, p.interaction_policy)):
-            self.create_subscription(Image, '/camera/image_raw', self._on_image, STEP_QOS,
-                                     callback_group=topics)
-        self.create_subscription(AgentState, '/amslam/agent_state', self._on_state, STEP_QOS,
-                                 callback_group=topics)
+            defer(self.create_subscription(Image, '/camera/image_raw', self._on_image,
+                                           STEP_QOS, callback_group=topics))
+        # read in batches outside the execution phase (the Execute service)
+        defer(self.create_subscription(AgentState, '/amslam/agent_state', self._on_state,
+                                       STEP_QOS, callback_group=topics))
         self.calls = ServiceCaller(self, p.service_timeout_s, p.services())
         self.masks = MASK_SOURCES.create(p.mask_source, self)
         self.policy = INTERACTION_POLICIES.create(p.interaction_policy, self)

@@ -41,6 +41,7 @@ from rclpy.node import Node
 
 from amslam_common.episode_start import EpisodeStart
 from amslam_common.lazy_topic import LatestSerialized, rclpy_decoder
+from amslam_common.lean_executor import defer
 from amslam_common.map_frame import GRID_SIZE, MapPose, WorldPose, normalize_rotation
 from amslam_common.params import declare_parameters, param
 from amslam_common.qos import LATCHED_QOS, STEP_QOS
@@ -107,12 +108,14 @@ class PlannerNode(Node):
         self._visited: set[tuple[int, int]] = set()
         self._state_key = -1
         topics = MutuallyExclusiveCallbackGroup()
-        self.create_subscription(SemanticMapMsg, '/amslam/semantic_map', self._on_map,
-                                 LATCHED_QOS, callback_group=topics, raw=True)
-        self.create_subscription(SmallObjectObservations, '/amslam/small_objects',
-                                 self._on_objects, LATCHED_QOS, callback_group=topics, raw=True)
-        self.create_subscription(AgentState, '/amslam/agent_state', self._on_state, STEP_QOS,
-                                 callback_group=topics)
+        # read in batches between plan requests (the exploration phase sends no requests)
+        defer(self.create_subscription(SemanticMapMsg, '/amslam/semantic_map', self._on_map,
+                                       LATCHED_QOS, callback_group=topics, raw=True))
+        defer(self.create_subscription(SmallObjectObservations, '/amslam/small_objects',
+                                       self._on_objects, LATCHED_QOS, callback_group=topics,
+                                       raw=True))
+        defer(self.create_subscription(AgentState, '/amslam/agent_state', self._on_state,
+                                       STEP_QOS, callback_group=topics))
         self.create_service(PlanToObject, SERVICE, self._on_plan,
                             callback_group=MutuallyExclusiveCallbackGroup())
         # the last planned waypoint, latched, for viewers (Foxglove, ros2 topic echo)

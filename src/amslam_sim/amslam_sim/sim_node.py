@@ -266,8 +266,12 @@ class SimNode(Node):
             if self.publish_topdown:
                 self._publish_image(self.pub_topdown, self.session.sim.topdown(), 'rgb8', stamp)
         self._publish_image(self.pub_image, obs.rgb, 'rgb8', stamp)
-        self.pub_info.publish(self._camera_info(stamp))
-        self.pub_odom.publish(self._odometry(state, stamp))
+        # for viewers only: built while someone listens (the latched camera info also at each
+        # episode's first frame, for those who join later)
+        if state.step_count == 0 or self.pub_info.get_subscription_count() > 0:
+            self.pub_info.publish(self._camera_info(stamp))
+        if self.pub_odom.get_subscription_count() > 0:
+            self.pub_odom.publish(self._odometry(state, stamp))
         msg = state_msg(state, action, success, message, seq)
         msg.header.stamp, msg.header.frame_id = stamp, 'map'
         self.pub_state.publish(msg)
