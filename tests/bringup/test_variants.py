@@ -54,3 +54,14 @@ def test_every_variant_names_its_oracle_parts() -> None:
             assert ('subgoals' in oracle) == (subgoals == 'oracle')
             said = v.description.split('ORACLE: ', 1)
             assert all(part in said[-1] for part in oracle) and (len(said) == 2) == bool(oracle)
+
+
+def test_the_learned_perception_multimodal_row_differs_from_learned_perception_by_exploration(
+        ) -> None:
+    base = variant('learned-perception', 'parser')
+    row = variant('learned-perception-multimodal-explore', 'parser')
+    assert row.overrides['exploration_node']['policy'] == 'multimodal'
+    assert row.overrides['sim_node']['publish_ground_truth'] is False
+    assert {n: {k: v for k, v in o.items() if k != 'policy'} for n, o in row.overrides.items()} \
+        == {n: {k: v for k, v in o.items() if k != 'policy'} for n, o in base.overrides.items()}
+    assert {k for k, v in row.parts.items() if v.startswith('oracle')} == set()

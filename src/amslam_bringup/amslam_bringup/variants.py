@@ -145,6 +145,16 @@ _LEARNED_PERCEPTION = Variant(
      'interaction': "rules (ALFRED's per-type decomposition, reads no ground truth with learned "
                     "subgoals) with the learned segmenter's masks"})
 
+# Issue #13's learned-perception row: the same learned perception, the multimodal module
+# exploring (its navigation subgoals read by the learned parsers).
+_LEARNED_PERCEPTION_MULTIMODAL = Variant(
+    'learned-perception-multimodal-explore',
+    'learned perception (as learned-perception) with the multimodal exploration module instead '
+    'of random exploration; run it with --subgoals parser or task for an agent without ground '
+    'truth',
+    _merge(_LEARNED_PERCEPTION.overrides, {'exploration_node': {'policy': 'multimodal'}}),
+    {**_LEARNED_PERCEPTION.parts, 'exploration': _MULTIMODAL})
+
 VARIANTS: dict[str, Variant] = {v.name: v for v in (
     _gt_nav('gt-nav', 'Table 1 row 1: expert navigation, oracle interaction'),
     _gt_nav('gt-nav-rand-horizon', 'Table 1: expert navigation to a random final horizon',
@@ -180,6 +190,7 @@ VARIANTS: dict[str, Variant] = {v.name: v for v in (
                     execution={'use_parser_alternatives': False}),
     *_LEARNED_EXPLORE,
     _LEARNED_PERCEPTION,
+    _LEARNED_PERCEPTION_MULTIMODAL,
 )}
 DEFAULT_VARIANT = 'oracle-random-explore'
 SUBGOAL_SOURCES = ('oracle', 'parser', 'task')
