@@ -14,7 +14,9 @@ from collections.abc import Sequence
 
 def _train_args(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser('train', help='train the multimodal exploration transformer')
-    p.add_argument('--data', default='data/exploration/alfred_train')
+    p.add_argument('--data', action='append', default=None,
+                   help='a rendered split folder (default data/exploration/alfred_train); give '
+                   "it again for more (the DAgger data beside the expert's)")
     p.add_argument('--out', default='src/amslam_exploration/amslam_exploration/checkpoints')
     p.add_argument('--epochs', type=int, default=12)
     p.add_argument('--budget-min', type=float, default=45.0,

@@ -27,6 +27,7 @@ import json
 import subprocess
 import sys
 import time
+from collections.abc import Sequence
 from dataclasses import asdict, dataclass, replace
 from pathlib import Path
 from typing import Any
@@ -114,9 +115,11 @@ class Segments:
                 for t in a['instructions']]
 
 
-def load_segments(root: Path, limit_shards: int | None = None) -> Segments:
-    """Concatenate the shards of a rendered split folder."""
-    parts = [load_shard(p) for p in shard_paths(root)[:limit_shards]]
+def load_segments(root: Path | Sequence[Path], limit_shards: int | None = None) -> Segments:
+    """Concatenate the shards of a rendered split folder, or of several (the expert's dataset
+    and the DAgger data beside it); ``limit_shards``: the first N shards over them all."""
+    roots = [root] if isinstance(root, Path) else list(root)
+    parts = [load_shard(p) for p in [q for r in roots for q in shard_paths(r)][:limit_shards]]
     cat = {k: np.concatenate([s.arrays[k] for s in parts]) for k in (
         'frame', 'explored', 'action', 'prev_action', 'last_success')}
     starts, lengths, trajs, subgoals, visible = [], [], [], [], []
@@ -323,14 +326,18 @@ def git_commit() -> str:
         return ''
 
 
-def train(data_root: Path, out: Path, settings: TrainSettings, model_config: ModelConfig,
-          command: str, limit_shards: int | None = None) -> dict[str, Any]:
-    """Train, keep the best epoch on the selection floor plans, save it with its sidecar."""
+def train(data_root: Path | Sequence[Path], out: Path, settings: TrainSettings,
+          model_config: ModelConfig, command: str, limit_shards: int | None = None
+          ) -> dict[str, Any]:
+    """Train, keep the best epoch on the selection floor plans, save it with its sidecar
+    (``data_root``: one rendered split folder or several, the first the expert's)."""
+    roots = [data_root] if isinstance(data_root, Path) else list(data_root)
+    data_root = roots[0]
     torch.set_num_threads(settings.threads)
     torch.manual_seed(settings.seed)
     rng = np.random.default_rng(settings.seed)
     t_load = time.monotonic()
-    data = load_segments(data_root, limit_shards)
+    data = load_segments(roots, limit_shards)
     train_idx, sel_idx = split_segments(data, max_steps=settings.max_steps)
     vocab = Vocabulary.build([t for m in train_idx for a in range(data.n_annotations(int(m)))
                               for t in data.language(int(m), a) if t],
@@ -416,7 +423,11 @@ def train(data_root: Path, out: Path, settings: TrainSettings, model_config: Mod
                  'train_segments': len(train_idx), 'selection_segments': len(sel_idx),
                  'train_steps': int(data.length[train_idx].sum()),
                  'selection_floor_plans': list(SELECTION_FLOOR_PLANS),
-                 'limit_shards': limit_shards},
+                 'limit_shards': limit_shards,
+                 'also': [{'root': str(r),
+                           'index_sha256': file_sha256(r / 'index.json'),
+                           'config': json.loads((r / 'index.json').read_text())['config']}
+                          for r in roots[1:]]},
         'settings': asdict(settings),
         'epochs_run': epochs,
         'optimizer_steps': step,
@@ -465,7 +476,8 @@ def main_train(args: Any) -> int:
     settings = TrainSettings(epochs=args.epochs, budget_min=args.budget_min,
                              threads=args.threads, device=args.device, seed=args.seed, **extra)
     command = 'python -m amslam_exploration.learning ' + ' '.join(args.argv)
-    result = train(Path(args.data), Path(args.out), settings, ModelConfig(**model_extra),
-                   command, args.limit_shards)
+    roots = [Path(d) for d in (args.data or ['data/exploration/alfred_train'])]
+    result = train(roots, Path(args.out), settings, ModelConfig(**model_extra), command,
+                   args.limit_shards)
     print(json.dumps(result))
     return 0

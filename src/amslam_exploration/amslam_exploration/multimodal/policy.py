@@ -129,6 +129,12 @@ class MultimodalExplorationPolicy(ExplorationPolicy):
             logits[STOP_INDEX] = -float('inf')
         return self._decide(pose, int(logits.argmax()), logits.tolist())
 
+    def executed(self, action: str) -> None:
+        """The action that was executed after the last :meth:`act`, when it is not the one the
+        policy chose (DAgger's mixture of policy and expert): the next step's previous action."""
+        if self._last is not None:
+            self._last = (self._last[0], ACTION_INDEX[action])
+
     def _decide(self, pose: MapPose, action: int, logits: list[float]) -> str:
         self._last = (pose, action)
         self.decisions.append((self.index, ACTIONS[action], logits))

@@ -1,6 +1,7 @@
 """Command line of the exploration tools that run the simulator (docs/exploration.md).
 
     python -m amslam_learning.exploration dataset ...   # the exploration dataset
+    python -m amslam_learning.exploration dagger ...    # the module's own navigation, labelled
     python -m amslam_learning.exploration eval ...      # offline metrics on held-out segments
     python -m amslam_learning.exploration areas ...     # how large a close object's mask is
     python -m amslam_learning.exploration prior ...     # the semantic search's location prior
@@ -27,6 +28,27 @@ def _dataset_args(sub: argparse._SubParsersAction) -> None:
                    help='rendered frame size, area-resized to --size (the graph resizes its '
                    '300 px camera)')
     p.add_argument('--appearance', default='varied')
+    p.add_argument('--seed', type=int, default=0)
+    p.add_argument('--shard-trajectories', type=int, default=40)
+    p.add_argument('--workers', type=int, default=2)
+    p.add_argument('--alfred-data', default=None, help='ALFRED data folder (default: searched)')
+
+
+def _dagger_args(sub: argparse._SubParsersAction) -> None:
+    p = sub.add_parser('dagger', help="the module's own navigation, labelled by the expert "
+                       '(DAgger data beside the dataset)')
+    p.add_argument('--checkpoint', default='', help='.pt that drives (default: the shipped one)')
+    p.add_argument('--split', default='alfred_train')
+    p.add_argument('--trajectories', type=int, default=400,
+                   help='trajectories, spread evenly over the split (selection floor plans '
+                   'left out)')
+    p.add_argument('--beta', type=float, default=0.5,
+                   help="probability of executing the expert's action at a policy step")
+    p.add_argument('--no-stop-near', action='store_true',
+                   help="label Stop only at the expert's end pose, not once the target is near "
+                   'and in view')
+    p.add_argument('--max-policy-steps', type=int, default=40)
+    p.add_argument('--out', default='data/exploration_dagger', help='git-ignored folder')
     p.add_argument('--seed', type=int, default=0)
     p.add_argument('--shard-trajectories', type=int, default=40)
     p.add_argument('--workers', type=int, default=2)
@@ -75,6 +97,7 @@ def main(argv: Sequence[str] | None = None) -> int:
                                      description=__doc__.split('\n\n')[0])
     sub = parser.add_subparsers(dest='command', required=True)
     _dataset_args(sub)
+    _dagger_args(sub)
     _eval_args(sub)
     _areas_args(sub)
     _prior_args(sub)
@@ -84,6 +107,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     if args.command == 'dataset':
         from .dataset import main_dataset
         return main_dataset(args)
+    if args.command == 'dagger':
+        from .dagger import main_dagger
+        return main_dagger(args)
     if args.command == 'eval':
         from .offline_eval import main_eval
         return main_eval(args)

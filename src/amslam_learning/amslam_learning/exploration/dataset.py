@@ -191,11 +191,15 @@ class PhaseRecorder:
             self.explored.update(pose)  # mapping_node marks the answer to every policy command
         return success
 
-    def _policy_step(self, action: int, prev: int, last_success: bool) -> None:
+    def _policy_step(self, action: int, prev: int, last_success: bool,
+                     frame: np.ndarray | None = None, explored: np.ndarray | None = None) -> None:
+        """Record one policy step (``frame``, ``explored``: the current pose's, when the caller
+        has them already)."""
         out = self.out
-        out.frame.append(self.frame())
         pose = self.map_pose()
-        out.explored.append(prepare_explored(self.explored.egocentric(pose)))
+        out.frame.append(self.frame() if frame is None else frame)
+        out.explored.append(prepare_explored(self.explored.egocentric(pose) if explored is None
+                                             else explored))
         out.action.append(action)
         out.prev_action.append(prev)
         out.pose.append(pose)
@@ -361,15 +365,16 @@ def render_shard(job: tuple[DatasetConfig, list[int], str | None, Path]) -> dict
             'segments': len(arrays['seg_start']), 'bytes': path.stat().st_size}
 
 
-def plan_shards(config: DatasetConfig, n_refs: int) -> list[list[int]]:
+def plan_shards(config: Any, n_refs: int) -> list[list[int]]:
     """Trajectory indices of every shard (evenly spread over the split, in order)."""
     chosen = select(n_refs, None, config.trajectories)
     k = config.shard_trajectories
     return [chosen[s:s + k] for s in range(0, len(chosen), k)]
 
 
-def load_index(out: Path, config: DatasetConfig) -> dict[str, Any]:
-    """The index of a (partly) rendered dataset, or a fresh one; ValueError on another config."""
+def load_index(out: Path, config: Any) -> dict[str, Any]:
+    """The index of a (partly) rendered dataset, or a fresh one; ValueError on another config
+    (``config``: a dataclass, :class:`DatasetConfig` or the DAgger command's)."""
     path = out / 'index.json'
     if not path.exists():
         return {'config': asdict(config), 'actions': list(ACTIONS),
@@ -440,8 +445,9 @@ def main_dataset(args: Any) -> int:
     return 0
 
 
-__all__ = ['DatasetConfig', 'PhaseRecorder', 'main_dataset', 'record_episode', 'render',
-           'target_view', 'trajectory_annotations']
+__all__ = ['DatasetConfig', 'PhaseRecorder', 'SegmentRecord', 'load_index', 'main_dataset',
+           'plan_shards', 'record_episode', 'render', 'shard_arrays', 'target_view',
+           'trajectory_annotations', 'write_index']
 
 if __name__ == '__main__':  # pragma: no cover
     sys.exit('use: python -m amslam_learning.exploration dataset ...')
