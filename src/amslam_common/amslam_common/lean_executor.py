@@ -181,7 +181,7 @@ class LeanExecutor(Executor):
     def _catch_up(self, node: Any) -> None:
         """Take what waits on ``node``'s deferred subscriptions now, in the spinning thread."""
         for sub in node.subscriptions:
-            if getattr(sub, _DEFER_ATTR, None) is None or sub._executor_event:
+            if deferred_period(sub) is None or sub._executor_event:
                 continue
             task = _handler(self, sub, _take_all, self._no_wake)
             task()
@@ -248,7 +248,7 @@ class LeanExecutor(Executor):
         left_out: set[int] = set()  # the QoS event handlers of deferred subscriptions left out
         for node in nodes:
             for e in node.subscriptions:
-                period = getattr(e, _DEFER_ATTR, None)
+                period = deferred_period(e)
                 if period is not None and not read_deferred:
                     # (Fast DDS wakes a wait set holding a subscription's events on its data)
                     deferred_left_out = True
@@ -329,7 +329,7 @@ class LeanExecutor(Executor):
         periods: list[float] = []  # of the deferred subscriptions read in this pass
         for sub in live['sub']:
             if sub.handle.pointer in ready_subs:
-                period = getattr(sub, _DEFER_ATTR, None)
+                period = deferred_period(sub)
                 if period is None:
                     ready.append((sub, owner[id(sub)], self._take_subscription))
                 else:
