@@ -34,7 +34,6 @@ Deterministic in (checkpoint, trajectories, beta, seed); the same command resume
 
 from __future__ import annotations
 
-import hashlib
 import json
 import multiprocessing
 import os
@@ -53,6 +52,7 @@ from amslam_exploration.learning.segments import (
     SELECTION_FLOOR_PLANS,
     SPLITS,
 )
+from amslam_exploration.learning.training import file_sha256
 from amslam_exploration.multimodal import checkpoint
 from amslam_exploration.multimodal.features import (
     ACTION_INDEX,
@@ -319,16 +319,12 @@ def render(config: DaggerConfig, ckpt: str, out_root: Path, workers: int = 2,
     return index
 
 
-def sha256_of(path: Path) -> str:
-    return hashlib.sha256(path.read_bytes()).hexdigest()
-
-
 def main_dagger(args: Any) -> int:
     weights = checkpoint.paths(args.checkpoint or None)[0]
     if not weights.is_file():
         print(f'error: no checkpoint at {weights}', file=sys.stderr)
         return 2
-    config = DaggerConfig(checkpoint_sha256=sha256_of(weights), split=args.split,
+    config = DaggerConfig(checkpoint_sha256=file_sha256(weights), split=args.split,
                           trajectories=args.trajectories, beta=args.beta,
                           stop_near=not args.no_stop_near,
                           max_policy_steps=args.max_policy_steps, seed=args.seed,
