@@ -25,6 +25,13 @@ SELECTION_FLOOR_PLANS = ('FloorPlan15', 'FloorPlan215', 'FloorPlan315', 'FloorPl
 """Train floor plans held out of training for choosing checkpoints (one per room type)."""
 
 
+def require_split(split: str) -> None:
+    """ValueError unless ``split`` is one the exploration data may be rendered from."""
+    if split not in SPLITS:
+        raise ValueError(f'split {split!r} is not allowed; use one of {", ".join(SPLITS)}'
+                         " (ALFRED's withheld splits are never used)")
+
+
 @dataclass
 class Shard:
     """One loaded shard: its arrays and the trajectories' metadata."""
@@ -47,4 +54,5 @@ def shard_paths(root: Path) -> list[Path]:
 
 
 __all__ = ['FORMAT_VERSION', 'NAVIGATION', 'SELECTION_FLOOR_PLANS', 'SPLITS', 'STREAM_ACTIONS',
-           'STREAM_KINDS', 'VIEW_HORIZONS', 'Shard', 'load_shard', 'shard_paths']
+           'STREAM_KINDS', 'VIEW_HORIZONS', 'Shard', 'load_shard', 'require_split',
+           'shard_paths']

@@ -50,7 +50,7 @@ from amslam_exploration.learning.segments import (
     FORMAT_VERSION,
     NAVIGATION,
     SELECTION_FLOOR_PLANS,
-    SPLITS,
+    require_split,
 )
 from amslam_exploration.learning.training import file_sha256
 from amslam_exploration.multimodal import checkpoint
@@ -102,9 +102,7 @@ class DaggerConfig:
     format_version: int = FORMAT_VERSION
 
     def __post_init__(self) -> None:
-        if self.split not in SPLITS:
-            raise ValueError(f'split {self.split!r} is not allowed; use one of {", ".join(SPLITS)}'
-                             " (ALFRED's withheld splits are never used)")
+        require_split(self.split)
         if not 0.0 <= self.beta <= 1.0:
             raise ValueError(f'beta must be in [0, 1], got {self.beta}')
 

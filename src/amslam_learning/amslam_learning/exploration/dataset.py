@@ -49,10 +49,10 @@ from amslam_exploration.augmentation import ActionAugmenter, AugmentedAction
 from amslam_exploration.learning.segments import (
     FORMAT_VERSION,
     NAVIGATION,
-    SPLITS,
     STREAM_ACTIONS,
     STREAM_KINDS,
     VIEW_HORIZONS,
+    require_split,
 )
 from amslam_exploration.multimodal.features import (
     ACTION_INDEX,
@@ -85,9 +85,7 @@ class DatasetConfig:
     format_version: int = FORMAT_VERSION
 
     def __post_init__(self) -> None:
-        if self.split not in SPLITS:
-            raise ValueError(f'split {self.split!r} is not allowed; use one of {", ".join(SPLITS)}'
-                             " (ALFRED's withheld splits are never used)")
+        require_split(self.split)
 
 
 @dataclass
