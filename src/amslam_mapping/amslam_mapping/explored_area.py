@@ -12,7 +12,6 @@ from __future__ import annotations
 from collections.abc import Sequence
 
 import numpy as np
-import torch
 
 from amslam_common.map_frame import GRID_SIZE, MapPose
 
@@ -66,6 +65,8 @@ class ExploredArea:
         if self.backend == 'integer':
             aggregate_integer(self._grid, self.patch[None], pose, self._anchor)
         else:
+            import torch
+
             self._grid = aggregate_stn(torch.from_numpy(self._grid),
                                        torch.from_numpy(self.patch)[None, None], [pose],
                                        self._anchor).numpy()
@@ -117,6 +118,8 @@ class ExploredArea:
         if self.backend == 'integer':
             view = egocentric_integer(self._grid, pose, self.size, self.size, anchor)[0]
         else:
+            import torch
+
             view = egocentric_stn(torch.from_numpy(self._grid), pose, (self.size, self.size),
                                   anchor).numpy()[0]
         view = view.copy()

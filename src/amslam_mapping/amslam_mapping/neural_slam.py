@@ -11,7 +11,6 @@ from __future__ import annotations
 from collections.abc import Sequence
 
 import numpy as np
-import torch
 
 from amslam_common.map_frame import GRID_SIZE, MapPose
 from amslam_common.vocabulary import LARGE_TYPES, NAVIGABLE_CHANNEL, is_large, map_channel
@@ -83,6 +82,8 @@ class SemanticMap:
         if self.backend == 'integer':
             aggregate_integer(self._conf, patch, pose, LOCAL_ANCHOR)
         else:
+            import torch
+
             self._conf = aggregate_stn(torch.from_numpy(self._conf), torch.from_numpy(patch)[None],
                                        [pose], LOCAL_ANCHOR).numpy()
         self.n_updates += 1

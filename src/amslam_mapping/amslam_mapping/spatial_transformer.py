@@ -18,12 +18,16 @@ the egocentric explored map (37 x 37) it is the centre ``(18, 18)``.
 from __future__ import annotations
 
 from collections.abc import Sequence
+from typing import TYPE_CHECKING
 
 import numpy as np
-import torch
-import torch.nn.functional as F
 
 from amslam_common.map_frame import forward_vector, right_vector
+
+# torch is imported where a spatial transformer runs: the integer path, and the nodes that only
+# use it, start without torch's ~2 s import.
+if TYPE_CHECKING:
+    import torch
 
 
 def default_anchor(depth: int, width: int) -> tuple[int, int]:
@@ -159,6 +163,8 @@ def stn_warp(source: torch.Tensor, theta: torch.Tensor, out_hw: tuple[int, int],
     integer poses used here; ``'bilinear'`` agrees up to float rounding and is differentiable in
     theta as well.
     """
+    import torch.nn.functional as F
+
     n, c = source.shape[:2]
     grid = F.affine_grid(theta.to(source.dtype), [n, c, out_hw[0], out_hw[1]],
                          align_corners=False)
@@ -174,6 +180,8 @@ def place_patches_stn(patches: torch.Tensor, poses: Sequence[Sequence[int]],
     """
     if patches.ndim != 4 or patches.shape[0] != len(poses):
         raise ValueError(f'patches [N,C,D,W] with N poses needed, got {tuple(patches.shape)}')
+    import torch
+
     hw = (patches.shape[2], patches.shape[3])
     theta = torch.from_numpy(np.stack([stn_theta_place(p, hw, map_hw, anchor) for p in poses]))
     return stn_warp(patches, theta, map_hw, mode)
@@ -185,6 +193,8 @@ def aggregate_stn(grid: torch.Tensor, patches: torch.Tensor, poses: Sequence[Seq
 
     Patch values must be >= 0 (confidences), since uncovered cells warp to 0.
     """
+    import torch
+
     warped = place_patches_stn(patches, poses, (grid.shape[1], grid.shape[2]), anchor, mode)
     return torch.maximum(grid, warped.amax(dim=0))
 
@@ -192,6 +202,8 @@ def aggregate_stn(grid: torch.Tensor, patches: torch.Tensor, poses: Sequence[Seq
 def egocentric_stn(grid: torch.Tensor, pose: Sequence[int], view_hw: tuple[int, int],
                    anchor: tuple[int, int] | None = None, mode: str = 'nearest') -> torch.Tensor:
     """Spatial-transformer egocentric view ``[C, D, W]`` of a map ``[C, H, W]`` (0 outside)."""
+    import torch
+
     theta = torch.from_numpy(stn_theta_view(pose, view_hw, (grid.shape[1], grid.shape[2]),
                                             anchor))[None]
     return stn_warp(grid[None], theta, view_hw, mode)[0]
