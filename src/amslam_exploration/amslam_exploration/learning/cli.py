@@ -25,6 +25,9 @@ def _train_args(sub: argparse._SubParsersAction) -> None:
     p.add_argument('--device', default='cpu', help='cpu, or cuda where one is at hand')
     p.add_argument('--seed', type=int, default=0)
     p.add_argument('--limit-shards', type=int, default=None, help='first N shards (smoke runs)')
+    p.add_argument('--init', default=None, metavar='CHECKPOINT',
+                   help='fine-tune this checkpoint (.pt or its folder): its weights, vocabulary '
+                   'and model are kept (a DAgger round)')
     p.add_argument('--set', action='append', metavar='KEY=VALUE',
                    help='a TrainSettings field, or model.KEY for a ModelConfig field')
 

@@ -327,10 +327,13 @@ def git_commit() -> str:
 
 
 def train(data_root: Path | Sequence[Path], out: Path, settings: TrainSettings,
-          model_config: ModelConfig, command: str, limit_shards: int | None = None
-          ) -> dict[str, Any]:
+          model_config: ModelConfig, command: str, limit_shards: int | None = None,
+          init: Path | None = None) -> dict[str, Any]:
     """Train, keep the best epoch on the selection floor plans, save it with its sidecar
-    (``data_root``: one rendered split folder or several, the first the expert's)."""
+    (``data_root``: one rendered split folder or several, the first the expert's).
+
+    ``init``: a checkpoint to fine-tune (a DAgger round on the module's own rollouts): its
+    weights, vocabulary and model configuration are kept, ``model_config`` is ignored."""
     roots = [data_root] if isinstance(data_root, Path) else list(data_root)
     data_root = roots[0]
     torch.set_num_threads(settings.threads)
@@ -339,14 +342,29 @@ def train(data_root: Path | Sequence[Path], out: Path, settings: TrainSettings,
     t_load = time.monotonic()
     data = load_segments(roots, limit_shards)
     train_idx, sel_idx = split_segments(data, max_steps=settings.max_steps)
-    vocab = Vocabulary.build([t for m in train_idx for a in range(data.n_annotations(int(m)))
-                              for t in data.language(int(m), a) if t],
-                             settings.min_count, settings.tokenizer_scheme)
+    init_meta: dict[str, Any] | None = None
+    if init is not None:
+        model, vocab, init_meta = checkpoint.load(init)
+        config = model.config
+        if (config.frame_size, config.explored_size) != (int(data.frame.shape[1]),
+                                                         int(data.explored.shape[1])):
+            raise ValueError(f'{init}: frames {config.frame_size} / explored area '
+                             f'{config.explored_size} differ from the data\'s '
+                             f'{data.frame.shape[1]} / {data.explored.shape[1]}')
+        if config.max_steps < settings.max_steps:
+            raise ValueError(f'{init}: max_steps {config.max_steps} < {settings.max_steps}')
+        model = model.to(settings.device)
+    else:
+        vocab = Vocabulary.build([t for m in train_idx
+                                  for a in range(data.n_annotations(int(m)))
+                                  for t in data.language(int(m), a) if t],
+                                 settings.min_count, settings.tokenizer_scheme)
+        config = replace(model_config, vocab_size=len(vocab),
+                         frame_size=int(data.frame.shape[1]),
+                         explored_size=int(data.explored.shape[1]),
+                         max_steps=settings.max_steps, max_tokens=MAX_LANGUAGE_TOKENS)
+        model = ExplorationTransformer(config).to(settings.device)
     load_s = time.monotonic() - t_load
-    config = replace(model_config, vocab_size=len(vocab), frame_size=int(data.frame.shape[1]),
-                     explored_size=int(data.explored.shape[1]),
-                     max_steps=settings.max_steps, max_tokens=MAX_LANGUAGE_TOKENS)
-    model = ExplorationTransformer(config).to(settings.device)
     opt = torch.optim.Adam(model.parameters(), lr=settings.lr,
                            weight_decay=settings.weight_decay)
     class_weights = torch.ones(len(ACTIONS))
@@ -429,6 +447,9 @@ def train(data_root: Path | Sequence[Path], out: Path, settings: TrainSettings,
                            'config': json.loads((r / 'index.json').read_text())['config']}
                           for r in roots[1:]]},
         'settings': asdict(settings),
+        'init': None if init is None else {'checkpoint': str(init),
+                                           'git_commit': (init_meta or {}).get('git_commit'),
+                                           'command': (init_meta or {}).get('command')},
         'epochs_run': epochs,
         'optimizer_steps': step,
         'batches_per_epoch': per_epoch,
@@ -477,7 +498,9 @@ def main_train(args: Any) -> int:
                              threads=args.threads, device=args.device, seed=args.seed, **extra)
     command = 'python -m amslam_exploration.learning ' + ' '.join(args.argv)
     roots = [Path(d) for d in (args.data or ['data/exploration/alfred_train'])]
+    if args.init and model_extra:
+        raise SystemExit('--init keeps the checkpoint\'s model: no --set model.KEY with it')
     result = train(roots, Path(args.out), settings, ModelConfig(**model_extra), command,
-                   args.limit_shards)
+                   args.limit_shards, Path(args.init) if args.init else None)
     print(json.dumps(result))
     return 0
