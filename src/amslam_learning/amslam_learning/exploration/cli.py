@@ -78,6 +78,12 @@ def _eval_args(sub: argparse._SubParsersAction) -> None:
     p.add_argument('--modes', default='full,partial,none,no-explored',
                    help='ablation modes: full, partial, none, no-explored')
     p.add_argument('--max-subgoal-steps', type=int, default=40)
+    p.add_argument('--stop-thresholds', default='checkpoint',
+                   help="comma list of the closed loop's p(Stop) thresholds: numbers, "
+                   "'checkpoint' (its sidecar's, as in the graph) or 'argmax'")
+    p.add_argument('--selection', action='store_true',
+                   help="closed loop on alfred_train's selection floor plans only (to choose a "
+                   'checkpoint or a threshold; never alfred_dev_unseen)')
     p.add_argument('--render-size', type=int, default=128)
     p.add_argument('--threads', type=int, default=1)
     p.add_argument('--out', default='', help='also write the JSON here')

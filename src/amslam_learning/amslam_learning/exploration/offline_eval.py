@@ -28,7 +28,7 @@ import numpy as np
 import torch
 
 from amslam_common.progress import Progress
-from amslam_exploration.learning.segments import NAVIGATION
+from amslam_exploration.learning.segments import NAVIGATION, SELECTION_FLOOR_PLANS
 from amslam_exploration.learning.training import Modalities, evaluate, load_segments
 from amslam_exploration.multimodal import checkpoint
 from amslam_exploration.multimodal.features import ACTIONS, FRAME_HORIZON_DEG
@@ -122,14 +122,29 @@ class EvalRecorder(PhaseRecorder):
             sim.restore(snap)
 
 
+def selection_trajectories(split: str) -> list[int]:
+    """Indices of ``split``'s trajectories on the selection floor plans (alfred_train only)."""
+    if split != 'alfred_train':
+        raise ValueError(f'the selection floor plans are train floor plans: --selection needs '
+                         f'--split alfred_train, not {split!r}')
+    provider = alfred_replica.provider()
+    refs = provider.trajectory_refs(split)
+    return [k for k, ref in enumerate(refs)
+            if provider.store.trajectory(ref)['scene']['floor_plan'] in SELECTION_FLOOR_PLANS]
+
+
 def closed_loop(policies: dict[str, MultimodalExplorationPolicy], split: str, n: int,
-                render_size: int, size: int, seed: int = 0) -> dict[str, Any]:
+                render_size: int, size: int, seed: int = 0,
+                among: list[int] | None = None) -> dict[str, Any]:
+    """Closed-loop rollouts of ``n`` trajectories spread evenly over the split (or over the
+    indices ``among``)."""
     provider = alfred_replica.provider()
     refs = provider.trajectory_refs(split)
     sim = Simulator(SimConfig(width=render_size, height=render_size, max_steps=10**6,
                               max_failures=10**6))
     tallies = {k: RolloutTally() for k in ('expert', 'stand-still', *policies)}
-    chosen = select(len(refs), None, n)
+    pool = list(range(len(refs))) if among is None else among
+    chosen = [pool[i] for i in select(len(pool), None, n)]
     bar = Progress(len(chosen), f'closed loop {split}')
     for k in chosen:
         traj = provider.store.trajectory(refs[k])
@@ -157,11 +172,44 @@ def _replay(rec: PhaseRecorder, spec: Any) -> None:
             break
 
 
+def stop_thresholds(spec: str, checkpoint_threshold: float | None) -> dict[str, float | None]:
+    """``'checkpoint,argmax,0.3'`` -> {name: threshold (None: argmax over the actions)}."""
+    out: dict[str, float | None] = {}
+    for item in (s.strip() for s in spec.split(',') if s.strip()):
+        if item == 'checkpoint':
+            out[item] = None if checkpoint_threshold is None else float(checkpoint_threshold)
+        elif item == 'argmax':
+            out[item] = None
+        else:
+            try:
+                tau = float(item)
+            except ValueError:
+                raise ValueError(f"stop threshold {item!r}: a number, 'checkpoint' or "
+                                 "'argmax'") from None
+            if not 0.0 < tau <= 1.0:
+                raise ValueError(f'stop threshold {tau} outside (0, 1]')
+            out[item] = tau
+    if not out:
+        raise ValueError('no stop threshold given')
+    return out
+
+
+def policy_name(mode: str, threshold: str, n_thresholds: int) -> str:
+    """A closed-loop row's name: the mode, and the threshold when several are compared."""
+    return mode if n_thresholds == 1 else f'{mode}@{threshold}'
+
+
 def main_eval(args: Any) -> int:
     torch.set_num_threads(args.threads)
     t0 = time.monotonic()
     model, vocab, meta = checkpoint.load(args.checkpoint)
     modes = [m for m in args.modes.split(',') if m]
+    try:  # bad arguments end here, before any work
+        thresholds = stop_thresholds(args.stop_thresholds, meta.get('stop_threshold'))
+        among = (selection_trajectories(args.split) if args.selection and args.trajectories > 0
+                 else None)
+    except ValueError as err:
+        raise SystemExit(f'python -m amslam_learning.exploration eval: {err}') from None
     out: dict[str, Any] = {'checkpoint': str(checkpoint.paths(args.checkpoint)[0]),
                            'split': args.split, 'actions': list(ACTIONS)}
     if args.data and Path(args.data, 'index.json').exists():
@@ -171,12 +219,17 @@ def main_eval(args: Any) -> int:
             model, data, segs, vocab, MODES[m], meta['settings']['max_steps'],
             annotations='all').items() if k != 'confusion'} for m in modes}
     if args.trajectories > 0:
-        policies = {m: MultimodalExplorationPolicy(model, vocab, MODES[m].language,
-                                                   MODES[m].explored, args.max_subgoal_steps)
-                    for m in modes}
+        policies = {policy_name(m, name, len(thresholds)): MultimodalExplorationPolicy(
+                        model, vocab, MODES[m].language, MODES[m].explored,
+                        args.max_subgoal_steps, tau)
+                    for m in modes for name, tau in thresholds.items()}
         out['closed_loop'] = closed_loop(policies, args.split, args.trajectories,
-                                         args.render_size, model.config.frame_size)
+                                         args.render_size, model.config.frame_size,
+                                         among=among)
         out['closed_loop_trajectories'] = args.trajectories
+        out['closed_loop_stop_thresholds'] = thresholds
+        out['closed_loop_floor_plans'] = (list(SELECTION_FLOOR_PLANS) if args.selection
+                                          else 'all')
     out['time_s'] = round(time.monotonic() - t0, 1)
     out['command'] = 'python -m amslam_learning.exploration ' + ' '.join(args.argv)
     text = json.dumps(out, indent=1)
