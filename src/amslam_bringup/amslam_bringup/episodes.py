@@ -17,6 +17,7 @@ from amslam_bringup.graph import amslam_graph
 from amslam_bringup.graph_run import run_graph
 from amslam_bringup.launcher import GraphError, GraphLauncher
 from amslam_bringup.limits import Deadline, EpisodeTimeoutError, patient_variant
+from amslam_bringup.parameter_overrides import apply_overrides
 from amslam_bringup.report import format_episode_line
 from amslam_bringup.runtime import log
 from amslam_bringup.shards import eval_indices
@@ -24,7 +25,8 @@ from amslam_bringup.variants import DEFAULT_VARIANT, VARIANTS, Variant, variant
 from amslam_common.calls import ServiceTimeoutError, call, wait_for_service
 
 __all__ = ['EpisodeInputError', 'EpisodeRequest', 'GraphClient', 'ServiceStuckError',
-           'add_episode_parser', 'episode_args', 'eval_indices', 'run_episode_command']
+           'add_episode_parser', 'chosen_variant', 'episode_args', 'eval_indices',
+           'run_episode_command']
 
 CommonArgs = Callable[[argparse.ArgumentParser], None]
 PHASE_TIMEOUT_S = 900.0
@@ -39,6 +41,16 @@ def episode_args(parser: argparse.ArgumentParser) -> None:
                         help='subgoal source: ground truth, the learned parsers, or the task '
                              'reader (the whole task at once)')
     parser.add_argument('--seed', type=int, default=0, help='seed of the task and the agent')
+    parser.add_argument('--param', action='append', default=[], metavar='NODE.NAME=VALUE',
+                        help="a node parameter over the variant's (repeatable; recorded in the "
+                        'results), e.g. exploration_node.multimodal_checkpoint=PATH.pt')
+
+
+def chosen_variant(args: argparse.Namespace) -> Variant:
+    """The variant the arguments name: its subgoal source and seed, the patient limits and the
+    ``--param`` overrides applied; ValueError explains a bad name or override."""
+    return apply_overrides(patient_variant(variant(args.variant, args.subgoals, args.seed)),
+                           getattr(args, 'param', None) or [])
 
 
 def add_episode_parser(sub: Any, common: CommonArgs) -> None:
@@ -284,7 +296,11 @@ def _result(request: EpisodeRequest, chosen: Variant, task: Any, explored: Any, 
 
 
 def run_episode_command(args: argparse.Namespace) -> int:
-    chosen = patient_variant(variant(args.variant, args.subgoals, args.seed))
+    try:
+        chosen = chosen_variant(args)
+    except ValueError as error:
+        log(f'error: {error}')
+        return 2
     request = EpisodeRequest(args.split, args.index, args.seed)
 
     def body(probe: Any, launcher: GraphLauncher) -> int:

@@ -27,14 +27,14 @@ from pathlib import Path
 from typing import Any
 
 from amslam_bringup.dispatch import Dispatch
-from amslam_bringup.episodes import episode_args
+from amslam_bringup.episodes import chosen_variant, episode_args
 from amslam_bringup.graph_run import choose_domain
 from amslam_bringup.limits import (
     DEFAULT_EPISODE_LIMIT_S,
     EpisodeError,
     failure_row,
-    patient_variant,
 )
+from amslam_bringup.parameter_overrides import PARTS_KEY
 from amslam_bringup.report import build_summary, format_table, write_summary
 from amslam_bringup.resources import left_behind, worst_growth
 from amslam_bringup.results import (
@@ -49,7 +49,7 @@ from amslam_bringup.results import (
 )
 from amslam_bringup.runtime import Shutdown, install_signal_handlers, log, make_run_dir
 from amslam_bringup.shards import Shard, eval_indices, parse_shard, shard_of
-from amslam_bringup.variants import Variant, variant
+from amslam_bringup.variants import Variant
 from amslam_bringup.workers import (
     PIN_CHOICES,
     WorkerConfig,
@@ -113,7 +113,8 @@ def _prepare(args: argparse.Namespace, chosen: Variant) -> tuple[Results, list[i
     results = read_results(results_path)
     done: set[int] = set()
     if args.resume:
-        check_same_run(results.rows, chosen.name, args.subgoals)
+        check_same_run(results.rows, chosen.name, args.subgoals,
+                       chosen.parts.get(PARTS_KEY, ''))
         moved = set_aside_broken(results)
         if moved is not None:
             log(f'{len(results.broken)} broken line(s) of {results_path} moved to {moved} '
@@ -124,7 +125,7 @@ def _prepare(args: argparse.Namespace, chosen: Variant) -> tuple[Results, list[i
 
 def run_eval_command(args: argparse.Namespace) -> int:
     try:
-        chosen = patient_variant(variant(args.variant, args.subgoals, args.seed))
+        chosen = chosen_variant(args)
         args.out.mkdir(parents=True, exist_ok=True)
         results, indices = _prepare(args, chosen)
     except (ValueError, ResultsError) as error:
@@ -160,7 +161,8 @@ class Evaluation:
         self.config = WorkerConfig(args.split, chosen.name, args.subgoals, args.seed,
                                    args.episode_limit, args.ready_timeout,
                                    worker_cpus(count, os.sched_getaffinity(0),
-                                               getattr(args, 'pin_cpus', 'auto')))
+                                               getattr(args, 'pin_cpus', 'auto')),
+                                   tuple(getattr(args, 'param', None) or ()))
         self.bar = Progress(len(indices), label=f'eval {args.split} {chosen.name}')
 
     # -- the run --------------------------------------------------------------------------------

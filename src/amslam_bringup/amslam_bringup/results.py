@@ -107,14 +107,21 @@ def append_row(path: Path, row: Mapping[str, Any]) -> None:
         os.fsync(stream.fileno())
 
 
-def check_same_run(rows: Iterable[Mapping[str, Any]], variant: str, subgoals: str) -> None:
-    """ResultsError when ``rows`` were made by another variant or subgoal source."""
+def check_same_run(rows: Iterable[Mapping[str, Any]], variant: str, subgoals: str,
+                   overrides: str = '') -> None:
+    """ResultsError when ``rows`` were made by another variant, subgoal source or other
+    ``--param`` overrides (``overrides``: as a variant's ``parts['parameters']`` lists them)."""
     for row in rows:
         theirs = (row.get('variant'), _subgoals_of(row))
         if theirs != (variant, subgoals):
             raise ResultsError(
                 f'the results already there are of variant {theirs[0]} with subgoals '
                 f'{theirs[1]}, not {variant} with {subgoals}: choose another --out')
+        given = str(row.get('parts', {}).get('parameters', ''))
+        if given != overrides:
+            raise ResultsError(
+                f"the results already there were run with --param overrides "
+                f"{given or '(none)'!r}, not {overrides or '(none)'!r}: choose another --out")
 
 
 def _subgoals_of(row: Mapping[str, Any]) -> str:

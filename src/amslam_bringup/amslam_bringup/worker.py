@@ -36,6 +36,7 @@ from amslam_bringup.episodes import (
     EpisodeRequest,
     GraphClient,
     ServiceStuckError,
+    chosen_variant,
     episode_args,
 )
 from amslam_bringup.graph import amslam_graph
@@ -47,11 +48,10 @@ from amslam_bringup.limits import (
     EpisodeError,
     EpisodeTimeoutError,
     failure_row,
-    patient_variant,
 )
 from amslam_bringup.resources import ResourceLog
 from amslam_bringup.runtime import log
-from amslam_bringup.variants import Variant, variant
+from amslam_bringup.variants import Variant
 
 GONE_TIMEOUT_S = 15.0  # a killed node leaves the DDS graph when its lease (10 s) runs out
 WARM_UP_TIMEOUT_S = 900.0  # the simulator's first read of a split's data, on a loaded host
@@ -209,7 +209,7 @@ class Worker:
 
 
 def run_worker_command(args: argparse.Namespace) -> int:
-    chosen = patient_variant(variant(args.variant, args.subgoals, args.seed))
+    chosen = chosen_variant(args)
     channel = Channel()
 
     def body(probe: Any, launcher: GraphLauncher) -> int:

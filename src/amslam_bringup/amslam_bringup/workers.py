@@ -34,6 +34,8 @@ class WorkerConfig:
     ready_timeout_s: float
     slot_cpus: tuple[frozenset[int] | None, ...] = ()
     """Per worker slot, the CPUs its processes run on (None or missing: any)."""
+    params: tuple[str, ...] = ()
+    """The ``--param NODE.NAME=VALUE`` overrides, passed on to every worker."""
 
     def cpus_of(self, slot: int) -> frozenset[int] | None:
         return self.slot_cpus[slot] if slot < len(self.slot_cpus) else None
@@ -99,7 +101,8 @@ def worker_argv(config: WorkerConfig, slot: int, domain_id: int, run_dir: Path) 
             '--seed', str(config.seed), '--worker', str(slot), '--domain-id', str(domain_id),
             '--run-dir', str(run_dir), '--run-root', str(run_dir.parent),
             '--episode-limit', str(config.episode_limit_s),
-            '--ready-timeout', str(config.ready_timeout_s)]
+            '--ready-timeout', str(config.ready_timeout_s),
+            *(a for pair in config.params for a in ('--param', pair))]
 
 
 PIN_CHOICES = ('auto', 'off')
