@@ -18,6 +18,7 @@ from collections.abc import Sequence
 from typing import Any
 
 from amslam_bringup.launcher import ParameterValue
+from amslam_bringup.variants import Variant
 from amslam_common.params import ParamSpec, check_value, specs
 
 NODE_PARAMETERS: dict[str, tuple[str, str]] = {
@@ -90,12 +91,7 @@ def parse_overrides(pairs: Sequence[str]) -> dict[str, dict[str, ParameterValue]
     return out
 
 
-def describe(pairs: Sequence[str]) -> str:
-    """The overrides as recorded in a variant's parts ('' when there are none)."""
-    return '; '.join(pairs)
-
-
-def apply_overrides(chosen: Any, pairs: Sequence[str]) -> Any:
+def apply_overrides(chosen: Variant, pairs: Sequence[str]) -> Variant:
     """The variant with the overrides on top of its parameters and listed in its parts."""
     if not pairs:
         return chosen
@@ -103,5 +99,5 @@ def apply_overrides(chosen: Any, pairs: Sequence[str]) -> Any:
     overrides = {node: dict(params) for node, params in chosen.overrides.items()}
     for node, params in extra.items():
         overrides.setdefault(node, {}).update(params)
-    parts = {**chosen.parts, PARTS_KEY: describe(pairs)}
+    parts = {**chosen.parts, PARTS_KEY: '; '.join(pairs)}
     return dataclasses.replace(chosen, overrides=overrides, parts=parts)
