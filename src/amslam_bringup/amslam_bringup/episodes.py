@@ -50,7 +50,7 @@ def chosen_variant(args: argparse.Namespace) -> Variant:
     """The variant the arguments name: its subgoal source and seed, the patient limits and the
     ``--param`` overrides applied; ValueError explains a bad name or override."""
     return apply_overrides(patient_variant(variant(args.variant, args.subgoals, args.seed)),
-                           getattr(args, 'param', None) or [])
+                           args.param)
 
 
 def add_episode_parser(sub: Any, common: CommonArgs) -> None:

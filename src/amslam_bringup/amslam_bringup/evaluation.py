@@ -162,7 +162,7 @@ class Evaluation:
                                    args.episode_limit, args.ready_timeout,
                                    worker_cpus(count, os.sched_getaffinity(0),
                                                getattr(args, 'pin_cpus', 'auto')),
-                                   tuple(getattr(args, 'param', None) or ()))
+                                   tuple(args.param))
         self.bar = Progress(len(indices), label=f'eval {args.split} {chosen.name}')
 
     # -- the run --------------------------------------------------------------------------------
