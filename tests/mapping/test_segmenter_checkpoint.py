@@ -16,11 +16,12 @@ from amslam_mapping.segmenter.evaluation import evaluate
 from amslam_mapping.segmenter.inference import SHIPPED_CHECKPOINT, Segmenter
 
 SAMPLE = Path(__file__).parent / 'data' / 'segmenter_dev_sample.npz'
-# Measured on the sample with the shipped checkpoint of 2026-12-22 (4,569 steps): mIoU 0.090,
-# AP50 large 0.131, small 0.016 (docs/segmenter.md), less a margin for floating-point
-# differences between machines; the checkpoint before it (916 steps: 0.047, 0.034, 0.000) fails
-# them. The colour-only baseline's mIoU on alfred_dev_unseen is 0.017.
-FLOORS = {'miou': 0.07, 'ap50_large': 0.09, 'ap50_small': 0.005}
+# Measured on the sample with the shipped checkpoint of 2026-12-22 (11,814 steps, the per-group
+# calibration): mIoU 0.185, AP50 large 0.158, small 0.098 (docs/segmenter.md), less a margin for
+# floating-point differences between machines; the checkpoint before it (4,569 steps, fitted
+# again with the same calibration: 0.090, 0.118, 0.016) fails them. The colour-only baseline's
+# mIoU on alfred_dev_unseen is 0.017.
+FLOORS = {'miou': 0.15, 'ap50_large': 0.13, 'ap50_small': 0.05}
 COLOUR_BASELINE_MIOU = 0.017
 
 

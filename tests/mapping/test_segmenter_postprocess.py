@@ -21,8 +21,11 @@ from amslam_mapping.segmenter.evaluation import (
 )
 from amslam_mapping.segmenter.postprocess import (
     FEATURES,
+    MIN_GROUP_SAMPLES,
+    SMALL_FEATURE,
     confidences,
     fit_calibration,
+    fit_logistic,
     instances_from_maps,
     resize_labels,
 )
@@ -84,25 +87,64 @@ def test_a_component_made_only_of_boundary_pixels_is_kept() -> None:
 def test_features_and_confidences() -> None:
     classes, _ = two_cabinets()
     found = instances_from_maps(*maps(classes, prob=0.75), INSTANCE, SMALL)
-    feats = found.instances[0].features
-    assert feats.shape == (len(FEATURES),)
-    assert feats[0] == pytest.approx(0.75) and feats[-1] == 1.0 and feats[4] == 0.0
-    conf = confidences(np.stack([feats, feats]), np.array([4.0, 0, 0, 0, 0, -1.0]))
-    assert conf.shape == (2,) and np.all((conf >= 0) & (conf <= 1))
-    assert conf[0] == pytest.approx(1 / (1 + np.exp(-(4 * 0.75 - 1))))
+    feats = dict(zip(FEATURES, found.instances[0].features, strict=True))
+    assert feats['mean_prob'] == pytest.approx(0.75) and feats['bias'] == 1.0
+    assert feats['is_small'] == 0.0 and feats['log_area'] == pytest.approx(np.log1p(16 * 24))
+    # the merged cabinets fill their 16 x 24 box, 1.5 times as wide as high, off the edge
+    assert feats['fill'] == pytest.approx(1.0) and feats['touches_border'] == 0.0
+    assert feats['abs_log_aspect'] == pytest.approx(np.log(1.5))
+    x = np.stack([found.instances[0].features] * 2)
+    x[1, SMALL_FEATURE] = 1.0
+    weights = np.zeros((2, len(FEATURES)))
+    weights[0, 0], weights[0, 5] = 4.0, -1.0   # large types: 4 * mean_prob - 1
+    weights[1, 5] = 2.0                        # small types: 2
+    conf = confidences(x, weights)
+    assert conf == pytest.approx([1 / (1 + np.exp(-(4 * 0.75 - 1))), 1 / (1 + np.exp(-2.0))])
+    with pytest.raises(ValueError, match='calibration weights of shape'):
+        confidences(x, np.array([4.0, 0, 0, 0, 0, -1.0]))  # one row of the earlier 6 features
 
 
-def test_fit_calibration_matches_the_frequencies() -> None:
+def test_shape_features_tell_an_l_shaped_mask_from_a_rectangle() -> None:
+    classes = np.full((32, 32), WALL, dtype=np.int64)
+    classes[0:10, 0:4] = CABINET          # an L: a column and a bar, touching the corner
+    classes[6:10, 4:20] = CABINET
+    found = instances_from_maps(*maps(classes), INSTANCE, SMALL)
+    feats = dict(zip(FEATURES, found.instances[0].features, strict=True))
+    assert feats['fill'] == pytest.approx((40 + 64) / (10 * 20))
+    assert feats['touches_border'] == 1.0
+
+
+def _features(p: np.ndarray, small: np.ndarray) -> np.ndarray:
+    x = np.zeros((len(p), len(FEATURES)))
+    x[:, 0], x[:, SMALL_FEATURE], x[:, FEATURES.index('bias')] = p, small, 1.0
+    return x
+
+
+def test_fit_calibration_matches_the_frequencies_of_each_group() -> None:
     rng = np.random.default_rng(0)
-    p = rng.uniform(0, 1, 4000)
-    x = np.stack([p, np.ones_like(p)], axis=1)
-    truth = 1 / (1 + np.exp(-(6 * p - 3)))
-    y = rng.uniform(0, 1, len(p)) < truth
+    p = rng.uniform(0, 1, 8000)
+    small = (rng.uniform(0, 1, len(p)) < 0.5).astype(float)
+    # the same mean probability means less for a small type than for a large one
+    z = np.where(small > 0, 6 * p - 4.5, 6 * p - 3)
+    y = rng.uniform(0, 1, len(p)) < 1 / (1 + np.exp(-z))
+    x = _features(p, small)
     w = fit_calibration(x, y)
-    assert w == pytest.approx([6, -3], abs=0.6)
+    assert w.shape == (2, len(FEATURES))
+    assert w[0, [0, 5]] == pytest.approx([6, -3], abs=0.6)
+    assert w[1, [0, 5]] == pytest.approx([6, -4.5], abs=0.6)
     report = calibration_report(confidences(x, w), y)
     assert report['ece'] < 0.05
     assert sum(b['count'] for b in report['bins']) == len(p)
+
+
+def test_a_group_without_enough_masks_takes_the_pooled_weights() -> None:
+    rng = np.random.default_rng(1)
+    p = rng.uniform(0, 1, 2000)
+    small = np.zeros(len(p))
+    small[:MIN_GROUP_SAMPLES - 1] = 1.0
+    y = rng.uniform(0, 1, len(p)) < p
+    w = fit_calibration(_features(p, small), y)
+    assert np.array_equal(w[1], fit_logistic(_features(p, small), y))
 
 
 def test_boundary_targets_mark_only_seams_of_one_type() -> None:

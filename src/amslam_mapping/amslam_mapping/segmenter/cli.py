@@ -1,8 +1,9 @@
-"""Command line: ``python -m amslam_mapping.segmenter train|eval|sample``.
+"""Command line: ``python -m amslam_mapping.segmenter train|calibrate|eval|sample``.
 
     train  [--dataset data/perception/alfred_train] [--out CHECKPOINT.pt] [--device cpu|cuda]
            [--threads 1] [--steps N] [--max-minutes M] [--batch B] [--every K] [--seed S]
            [--init CHECKPOINT.pt]
+    calibrate --checkpoint PATH --out CHECKPOINT.pt [--dataset data/perception/alfred_train]
     eval   [--checkpoint PATH] [--dataset data/perception/alfred_dev_unseen] [--every K]
            [--plot PNG] [--json FILE]
     sample [--dataset data/perception/alfred_dev_unseen] --frames N --out FILE.npz
@@ -10,8 +11,11 @@
 ``train`` trains on the alfred_train floor plans except :data:`~.data.VALIDATION_FLOOR_PLANS`,
 chooses the checkpoint and fits the calibration on those, and writes the checkpoint (default:
 the shipped one) with a sidecar JSON beside it (command, data, settings, seed, metrics, time).
-``eval`` prints one JSON object (AP50, mIoU, per-type table, calibration). ``sample`` writes a
-small fixed sample of frames (rgb, ids, classes) for the tests.
+``calibrate`` fits a checkpoint's confidence calibration again on the same held-out floor plans
+(the network unchanged; for a checkpoint of an earlier calibration's features) and writes it
+with its sidecar updated. ``eval`` prints one JSON object (AP50, mIoU, per-type table,
+calibration). ``sample`` writes a small fixed sample of frames (rgb, ids, classes) for the
+tests.
 """
 
 from __future__ import annotations
@@ -29,9 +33,16 @@ import torch
 
 from . import data as seg_data
 from .evaluation import evaluate
-from .inference import SHIPPED_CHECKPOINT, Segmenter, checkpoint_path, save_checkpoint
+from .inference import (
+    SHIPPED_CHECKPOINT,
+    Segmenter,
+    checkpoint_path,
+    load_network,
+    save_checkpoint,
+)
 from .plots import reliability_png
-from .training import TrainSettings, train
+from .postprocess import FEATURES, PRIOR_CALIBRATION
+from .training import TrainSettings, calibrate, train
 
 TRAIN_DATASET = Path('data/perception/alfred_train')
 DEV_DATASET = Path('data/perception/alfred_dev_unseen')
@@ -88,7 +99,7 @@ def cmd_train(args: argparse.Namespace, argv: list[str] | None) -> int:
         'model': {**result.net.config.to_dict(), 'parameters': result.net.n_parameters()},
         'training': {'steps': result.steps, 'images': result.images,
                      'history': result.history},
-        'calibration': [round(float(w), 5) for w in result.calibration],
+        'calibration': _rounded(result.calibration),
         'metrics': {'validation (held-out train floor plans)': summary},
         'time': {'load_s': round(load_s, 1), 'train_s': result.seconds,
                  'train_clock': settings.clock, 'train_wall_s': result.wall_seconds,
@@ -104,6 +115,41 @@ def cmd_train(args: argparse.Namespace, argv: list[str] | None) -> int:
     print(json.dumps(summary, indent=1))
     print(f'wrote {args.out} and {args.out.with_suffix(".json")} ({total_s / 60:.1f} min)',
           file=sys.stderr)
+    return 0
+
+
+def _rounded(weights: np.ndarray) -> list[list[float]]:
+    return [[round(float(w), 5) for w in row] for row in np.asarray(weights)]
+
+
+def cmd_calibrate(args: argparse.Namespace, argv: list[str] | None) -> int:
+    _threads(args.threads)
+    started = time.monotonic()
+    source = checkpoint_path(args.checkpoint or None)
+    net, payload = load_network(source)
+    validation = seg_data.load_frames(args.dataset, 'validation', every=args.validation_every,
+                                      keep_ids=True, stream=sys.stderr)
+    if not len(validation):
+        print(f'{args.dataset}: no frames of the held-out floor plans', file=sys.stderr)
+        return 1
+    weights, acc = calibrate(Segmenter(net, PRIOR_CALIBRATION), validation, sys.stderr)
+    report = acc.report()
+    summary = {k: v for k, v in report.items() if k != 'per_type'}
+    side_in = source.with_suffix('.json')
+    sidecar: dict[str, Any] = json.loads(side_in.read_text()) if side_in.is_file() else {}
+    sidecar['calibration'] = _rounded(weights)
+    sidecar.setdefault('metrics', {})['validation (held-out train floor plans)'] = summary
+    sidecar['recalibration'] = {
+        'command': 'python -m amslam_mapping.segmenter ' + ' '.join(
+            sys.argv[1:] if argv is None else argv),
+        'from': str(source), 'features': list(FEATURES),
+        'validation_frames': len(validation), 'validation_every': args.validation_every,
+        'seconds': round(time.monotonic() - started, 1)}
+    save_checkpoint(args.out, net, weights, payload.get('extra'))
+    sidecar['checkpoint_bytes'] = args.out.stat().st_size
+    args.out.with_suffix('.json').write_text(json.dumps(sidecar, indent=1) + '\n')
+    print(json.dumps(summary, indent=1))
+    print(f'wrote {args.out} and {args.out.with_suffix(".json")}', file=sys.stderr)
     return 0
 
 
@@ -176,6 +222,13 @@ def _parser() -> argparse.ArgumentParser:
     t.add_argument('--seed', type=int, default=0)
     t.add_argument('--init', default='', help='start from the weights of this checkpoint '
                    "(a warm start; '': random)")
+    c = sub.add_parser('calibrate', help="fit a checkpoint's confidence calibration again on "
+                       'the held-out train floor plans')
+    c.add_argument('--checkpoint', default='', help="'' (default): the shipped checkpoint")
+    c.add_argument('--out', type=Path, required=True)
+    c.add_argument('--dataset', type=Path, default=TRAIN_DATASET)
+    c.add_argument('--validation-every', type=int, default=2)
+    c.add_argument('--threads', type=int, default=1)
     e = sub.add_parser('eval', help='metrics on held-out frames (alfred_dev_unseen)')
     e.add_argument('--checkpoint', default='', help="'' (default): the shipped checkpoint")
     e.add_argument('--dataset', type=Path, default=DEV_DATASET)
@@ -197,6 +250,8 @@ def main(argv: list[str] | None = None) -> int:
     args = _parser().parse_args(argv)
     if args.command == 'train':
         return cmd_train(args, argv)
+    if args.command == 'calibrate':
+        return cmd_calibrate(args, argv)
     if args.command == 'eval':
         return cmd_eval(args)
     return cmd_sample(args)

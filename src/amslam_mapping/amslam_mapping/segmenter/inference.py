@@ -24,6 +24,7 @@ from .classes import CLASS_NAMES, INSTANCE_CLASSES, SMALL_CLASSES
 from .model import SegmenterConfig, SegmenterNet
 from .postprocess import (
     FEATURES,
+    PRIOR_CALIBRATION,
     InstanceMaps,
     confidences,
     instances_from_maps,
@@ -44,8 +45,22 @@ def save_checkpoint(path: Path, net: SegmenterNet, calibration: np.ndarray,
     path.parent.mkdir(parents=True, exist_ok=True)
     state = {k: v.detach().to('cpu').clone() for k, v in net.state_dict().items()}
     torch.save({'format': 1, 'config': net.config.to_dict(), 'classes': list(CLASS_NAMES),
-                'state_dict': state, 'calibration': [float(w) for w in calibration],
+                'state_dict': state, 'calibration': np.asarray(calibration, float).tolist(),
                 'extra': extra or {}}, path)
+
+
+def load_network(path: Path) -> tuple[SegmenterNet, dict[str, Any]]:
+    """The network of a checkpoint written by :func:`save_checkpoint`, and the whole payload
+    (its calibration is not checked here: :meth:`Segmenter.load` does)."""
+    if not path.is_file():
+        raise FileNotFoundError(f'segmenter checkpoint {path} not found (train one: '
+                                'python -m amslam_mapping.segmenter train)')
+    payload = torch.load(path, map_location='cpu', weights_only=True)
+    if list(payload['classes']) != list(CLASS_NAMES):
+        raise ValueError(f'{path}: trained on other classes than amslam_common.objects')
+    net = SegmenterNet(SegmenterConfig.from_dict(payload['config']))
+    net.load_state_dict(payload['state_dict'])
+    return net, payload
 
 
 @dataclass
@@ -87,15 +102,14 @@ class Segmenter:
     def load(cls, path: str | Path | None = None, device: str = 'cpu') -> Segmenter:
         """A checkpoint written by :func:`save_checkpoint` ('' or None: the shipped one)."""
         where = checkpoint_path(path)
-        if not where.is_file():
-            raise FileNotFoundError(f'segmenter checkpoint {where} not found (train one: '
-                                    'python -m amslam_mapping.segmenter train)')
-        payload = torch.load(where, map_location='cpu', weights_only=True)
-        if list(payload['classes']) != list(CLASS_NAMES):
-            raise ValueError(f'{where}: trained on other classes than amslam_common.objects')
-        net = SegmenterNet(SegmenterConfig.from_dict(payload['config']))
-        net.load_state_dict(payload['state_dict'])
-        return cls(net, np.asarray(payload['calibration']), device, source=str(where))
+        net, payload = load_network(where)
+        calibration = np.asarray(payload['calibration'], dtype=np.float64)
+        if calibration.shape != PRIOR_CALIBRATION.shape:
+            raise ValueError(
+                f'{where}: a calibration of shape {calibration.shape}, this version expects '
+                f'{PRIOR_CALIBRATION.shape} ({len(FEATURES)} features per group); fit it again: '
+                f'python -m amslam_mapping.segmenter calibrate --checkpoint {where} --out NEW.pt')
+        return cls(net, calibration, device, source=str(where))
 
     # -- the network ------------------------------------------------------------------------
     def prepare(self, rgb: np.ndarray) -> np.ndarray:

@@ -6,10 +6,10 @@ predicted boundary are split into 4-connected components; the boundary pixels of
 the component they touch (a few dilation steps), and what is left (a component made only of
 boundary pixels) becomes its own instance. Instances partition the pixels of their class.
 
-An instance's confidence is a logistic function of its features (:data:`FEATURES`), fitted on
-held-out train floor plans to the probability that the instance matches a ground-truth instance
-of its type with IoU >= 0.5 (:func:`fit_calibration`): a confidence of 0.8 means about 8 in 10
-such masks are right.
+An instance's confidence is a logistic function of its features (:data:`FEATURES`), one for
+the large and one for the small types, fitted on held-out train floor plans to the probability
+that the instance matches a ground-truth instance of its type with IoU >= 0.5
+(:func:`fit_calibration`): a confidence of 0.8 means about 8 in 10 such masks are right.
 """
 
 from __future__ import annotations
@@ -19,15 +19,24 @@ from dataclasses import dataclass, field
 import cv2
 import numpy as np
 
-FEATURES = ('mean_prob', 'low_prob_fraction', 'log_area', 'mean_boundary', 'is_small', 'bias')
+FEATURES = ('mean_prob', 'low_prob_fraction', 'log_area', 'mean_boundary', 'is_small', 'bias',
+            'log_area_sq', 'prob_x_log_area', 'fill', 'abs_log_aspect', 'touches_border')
 """Per-instance features: the mean top class probability over the mask, the fraction of its
 pixels whose top probability is below 0.5, log(1 + area in model pixels), the mean boundary
-probability, 1 for a small type, and a constant."""
+probability, 1 for a small type, a constant, log-area squared, mean probability times log-area,
+the fraction of its bounding box it fills, |log(width / height)| of that box, and 1 when the box
+touches the frame's edge. The shape terms separate one door or drawer front (a filled
+rectangle) from several merged into one mask, which the mean probability does not."""
+SMALL_FEATURE = FEATURES.index('is_small')
 
 JOIN_STEPS = 2
-PRIOR_CALIBRATION = np.array([8.0, -2.0, 0.3, -2.0, 0.0, -6.0])
+PRIOR_CALIBRATION = np.tile(np.array([8.0, -2.0, 0.3, -2.0, 0.0, -6.0, 0.0, 0.0, 0.0, 0.0, 0.0]),
+                            (2, 1))
 """Weights used before a calibration is fitted (while choosing checkpoints): they rank
-instances by mean probability and size, nothing more."""
+instances by mean probability and size, nothing more. Row 0: large types, row 1: small."""
+MIN_GROUP_SAMPLES = 50
+"""A group (large or small types) with fewer masks, or with none right or none wrong, takes the
+weights fitted on all masks."""
 
 
 @dataclass
@@ -110,27 +119,60 @@ def instances_from_maps(classes: np.ndarray, top_prob: np.ndarray, boundary: np.
         psum = np.bincount(flat, weights=top_prob.ravel(), minlength=n + 1)[1:]
         low = np.bincount(flat, weights=(top_prob.ravel() < 0.5), minlength=n + 1)[1:]
         bsum = np.bincount(flat, weights=boundary.ravel(), minlength=n + 1)[1:]
+        boxes = _boxes(lab, n)
         remap = np.zeros(n + 1, dtype=np.int32)
         for k in np.flatnonzero(area >= min_area):
             a = float(area[k])
-            feats = np.array([psum[k] / a, low[k] / a, np.log1p(a), bsum[k] / a,
-                              float(small_classes[c]), 1.0], dtype=np.float32)
+            feats = shape_features(psum[k] / a, low[k] / a, a, bsum[k] / a,
+                                   bool(small_classes[c]), boxes[k], size)
             remap[k + 1] = len(out) + 1
             out.append(RawInstance(int(c), len(out) + 1, int(a), feats))
         labels[mask] = remap[lab[mask]]
     return InstanceMaps(labels, out)
 
 
+def _boxes(lab: np.ndarray, n: int) -> np.ndarray:
+    """``int [n, 4]``: (row min, row max, col min, col max) of labels 1..n of ``lab``."""
+    rows, cols = np.nonzero(lab)
+    which = lab[rows, cols].astype(np.int64) - 1
+    out = np.empty((n, 4), dtype=np.int64)
+    out[:, 0] = out[:, 2] = np.iinfo(np.int64).max
+    out[:, 1] = out[:, 3] = -1
+    np.minimum.at(out[:, 0], which, rows)
+    np.maximum.at(out[:, 1], which, rows)
+    np.minimum.at(out[:, 2], which, cols)
+    np.maximum.at(out[:, 3], which, cols)
+    return out
+
+
+def shape_features(mean_prob: float, low_fraction: float, area: float, mean_boundary: float,
+                   small: bool, box: np.ndarray, size: tuple[int, ...]) -> np.ndarray:
+    """``float32 [len(FEATURES)]`` of one instance of ``area`` pixels whose bounding box is
+    ``box`` (row min, row max, col min, col max) in a frame of ``size`` (rows, cols)."""
+    log_area = float(np.log1p(area))
+    height, width = float(box[1] - box[0] + 1), float(box[3] - box[2] + 1)
+    border = box[0] == 0 or box[2] == 0 or box[1] == size[0] - 1 or box[3] == size[1] - 1
+    return np.array([mean_prob, low_fraction, log_area, mean_boundary, float(small), 1.0,
+                     log_area ** 2, mean_prob * log_area, area / (height * width),
+                     abs(np.log(width / height)), float(border)], dtype=np.float32)
+
+
 def confidences(features: np.ndarray, weights: np.ndarray) -> np.ndarray:
-    """``float [N]`` in [0, 1]: the logistic calibration of ``features [N, F]``."""
-    z = np.asarray(features, dtype=np.float64) @ np.asarray(weights, dtype=np.float64)
+    """``float [N]`` in [0, 1]: the logistic calibration of ``features [N, F]`` with the
+    ``weights [2, F]`` row of each instance's group (0 large, 1 small: its ``is_small``)."""
+    x = np.asarray(features, dtype=np.float64).reshape(-1, len(FEATURES))
+    w = np.asarray(weights, dtype=np.float64)
+    if w.shape != (2, len(FEATURES)):
+        raise ValueError(f'calibration weights of shape {w.shape}, expected '
+                         f'{(2, len(FEATURES))} (one row of {FEATURES} per group)')
+    rows = w[(x[:, SMALL_FEATURE] > 0.5).astype(np.int64)]
+    z = np.einsum('nf,nf->n', x, rows)
     return np.asarray(1.0 / (1.0 + np.exp(-np.clip(z, -30.0, 30.0))))
 
 
-def fit_calibration(features: np.ndarray, correct: np.ndarray, l2: float = 1e-4,
-                    iterations: int = 200) -> np.ndarray:
-    """Logistic-regression weights ``float [F]`` (Newton's method, a small L2 penalty) so that
-    ``confidences(features, w)`` estimates P(correct)."""
+def fit_logistic(features: np.ndarray, correct: np.ndarray, l2: float = 1e-4,
+                 iterations: int = 200) -> np.ndarray:
+    """Logistic-regression weights ``float [F]`` (Newton's method, a small L2 penalty)."""
     x = np.asarray(features, dtype=np.float64)
     y = np.asarray(correct, dtype=np.float64)
     w = np.zeros(x.shape[1])
@@ -145,6 +187,24 @@ def fit_calibration(features: np.ndarray, correct: np.ndarray, l2: float = 1e-4,
         if np.abs(step).max() < 1e-8:
             break
     return w
+
+
+def fit_calibration(features: np.ndarray, correct: np.ndarray, l2: float = 1e-4
+                    ) -> np.ndarray:
+    """``float [2, F]``: a logistic calibration per group (large, small types), so that
+    ``confidences(features, w)`` estimates P(correct); a group with too few masks
+    (:data:`MIN_GROUP_SAMPLES`) or only one outcome takes the weights of all masks."""
+    x = np.asarray(features, dtype=np.float64).reshape(-1, len(FEATURES))
+    y = np.asarray(correct, dtype=bool)
+    pooled = fit_logistic(x, y, l2)
+    out = np.tile(pooled, (2, 1))
+    small = x[:, SMALL_FEATURE] > 0.5
+    within = x.copy()
+    within[:, SMALL_FEATURE] = 0.0  # constant within a group: the bias carries it
+    for row, sel in ((0, ~small), (1, small)):
+        if sel.sum() >= MIN_GROUP_SAMPLES and 0 < y[sel].sum() < sel.sum():
+            out[row] = fit_logistic(within[sel], y[sel], l2)
+    return out
 
 
 def resize_labels(labels: np.ndarray, height: int, width: int) -> np.ndarray:
