@@ -91,6 +91,9 @@ class FakeWiring:
     def mask_checkpoint(self) -> str:
         return self.checkpoint
 
+    def mask_min_confidence(self) -> float:
+        return 0.3
+
 
 def test_learned_mask_source_builds_from_the_registry(tiny_checkpoint: Path) -> None:
     wiring = FakeWiring(str(tiny_checkpoint))
@@ -141,3 +144,16 @@ def test_mask_source_runs_the_detector_once_per_frame() -> None:
 def test_segmenter_load_names_a_missing_checkpoint(tmp_path: Path) -> None:
     with pytest.raises(FileNotFoundError, match='train one'):
         Segmenter.load(tmp_path / 'none.pt')
+
+
+def test_mask_source_takes_masks_down_to_its_least_confidence() -> None:
+    weak = [Detection('Laptop', square(40, 40), 0.12)]
+    frame = (1, np.zeros((100, 100, 3), np.uint8))
+    strict = LearnedMaskSource(lambda: frame, lambda rgb: weak)
+    assert strict.mask('Laptop') is None and 'confidence >= 0.3' in strict.last_message
+    lenient = LearnedMaskSource(lambda: frame, lambda rgb: weak, min_confidence=0.1)
+    det = lenient.mask('Laptop')
+    assert det is not None and det.confidence == pytest.approx(0.12)
+    with pytest.raises(ValueError, match='outside'):
+        LearnedMaskSource(lambda: frame, lambda rgb: weak, min_confidence=1.5)
+    assert ExecutionParameters().mask_min_confidence == 0.3

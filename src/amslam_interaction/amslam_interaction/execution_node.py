@@ -125,6 +125,9 @@ class ExecutionParameters:
                              'MASK_SOURCES)', choices=MASK_SOURCES.names)
     mask_checkpoint: str = param('', "the learned mask source's segmenter checkpoint ('': the "
                                  'shipped one)')
+    mask_min_confidence: float = param(
+        0.3, 'learned mask source: the least confidence (calibrated: the probability that the '
+        'mask is right) of a mask an interaction is tried with', low=0.0, high=1.0)
     image_wait_s: float = param(2.0, 'learned mask source: seconds to wait for the camera image '
                                 'of the current step', low=0.0)
     interaction_checkpoint: str = param('', "the transformer interaction policy's checkpoint "
@@ -392,6 +395,9 @@ class ExecutionNode(Node):
 
     def mask_checkpoint(self) -> str:
         return self.params.mask_checkpoint
+
+    def mask_min_confidence(self) -> float:
+        return self.params.mask_min_confidence
 
     def interaction_checkpoint(self) -> str:
         return self.params.interaction_checkpoint

@@ -5,7 +5,8 @@ interaction step) the segmenter runs on the newest ``/camera/image_raw`` frame (
 whatever the number of types asked about) and the instance of that type (map aliases count:
 Sink finds SinkBasin) with the best score is returned: its confidence, less a penalty growing
 with the distance of its centroid from the image centre (the agent faces what the waypoint was
-chosen for). Instances below :data:`MIN_CONFIDENCE` are never returned. The planned instance id
+chosen for). Instances below ``min_confidence`` (the node's ``mask_min_confidence``, default
+:data:`MIN_CONFIDENCE`) are never returned. The planned instance id
 (``prefer_object_id``) is ground truth and is ignored: nothing here reads the simulator. Each
 detection of a frame is named ``segment:<stamp>:<k>``, so that an instance an interaction failed
 on (``exclude_object_ids``) is passed over on that frame.
@@ -73,10 +74,14 @@ class LearnedMaskSource(MaskSource):
 
     name = 'learned'
 
-    def __init__(self, fetch: ImageFetch, detect: Detect) -> None:
+    def __init__(self, fetch: ImageFetch, detect: Detect,
+                 min_confidence: float = MIN_CONFIDENCE) -> None:
         super().__init__()
+        if not 0.0 <= min_confidence <= 1.0:
+            raise ValueError(f'min_confidence {min_confidence} outside [0, 1]')
         self.fetch = fetch
         self.detector = detect
+        self.min_confidence = min_confidence
         self._stamp: int | None = None
         self._detections: list[Detection] = []
 
@@ -97,11 +102,12 @@ class LearnedMaskSource(MaskSource):
         detections = self._current()
         if detections is None:
             return None
-        det = pick_instance(detections, object_type, exclude_object_ids=exclude_object_ids)
+        det = pick_instance(detections, object_type, self.min_confidence,
+                            exclude_object_ids=exclude_object_ids)
         if det is None:
             seen = sorted({d.object_type for d in detections})
             self.last_message = (f'segmenter: no {object_type} of confidence >= '
-                                 f'{MIN_CONFIDENCE} (sees {", ".join(seen) or "nothing"})')
+                                 f'{self.min_confidence} (sees {", ".join(seen) or "nothing"})')
             return None
         self.last_message = f'segmenter: {det.object_type} confidence {det.confidence:.2f}'
         return det
@@ -115,8 +121,10 @@ class LearnedMaskSource(MaskSource):
 
 def from_wiring(wiring: Any) -> MaskSource:
     """The factory of ``mask_source: learned`` (``wiring``: :class:`~.parts.ExecutionWiring`):
-    the segmenter of ``wiring.mask_checkpoint()`` ('' = shipped) on ``wiring.latest_image()``."""
+    the segmenter of ``wiring.mask_checkpoint()`` ('' = shipped) on ``wiring.latest_image()``,
+    masks of at least ``wiring.mask_min_confidence()``."""
     from amslam_mapping.segmenter.inference import Segmenter
 
     segmenter = Segmenter.load(wiring.mask_checkpoint() or None)
-    return LearnedMaskSource(wiring.latest_image, segmenter.detect)
+    return LearnedMaskSource(wiring.latest_image, segmenter.detect,
+                             wiring.mask_min_confidence())

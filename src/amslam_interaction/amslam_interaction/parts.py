@@ -61,6 +61,9 @@ class ExecutionWiring(Protocol):
     def mask_checkpoint(self) -> str:
         """The learned mask source's checkpoint file ('': the shipped one)."""
 
+    def mask_min_confidence(self) -> float:
+        """The learned mask source's least confidence of a mask it returns."""
+
     def interaction_checkpoint(self) -> str:
         """The transformer interaction policy's checkpoint file ('': the shipped one)."""
 
