@@ -94,6 +94,9 @@ class FakeWiring:
     def mask_min_confidence(self) -> float:
         return 0.3
 
+    def mask_zoom(self) -> float:
+        return 2.0
+
 
 def test_learned_mask_source_builds_from_the_registry(tiny_checkpoint: Path) -> None:
     wiring = FakeWiring(str(tiny_checkpoint))
@@ -157,3 +160,22 @@ def test_mask_source_takes_masks_down_to_its_least_confidence() -> None:
     with pytest.raises(ValueError, match='outside'):
         LearnedMaskSource(lambda: frame, lambda rgb: weak, min_confidence=1.5)
     assert ExecutionParameters().mask_min_confidence == 0.3
+
+
+def test_the_zoomed_centre_is_segmented_again_and_its_masks_placed_in_the_frame() -> None:
+    seen: list[tuple[int, ...]] = []
+
+    def detect(rgb: np.ndarray) -> list[Detection]:
+        seen.append(rgb.shape)
+        mask = np.zeros(rgb.shape[:2], dtype=bool)
+        mask[:5, :5] = True                  # the input's top-left corner
+        return [Detection('KeyChain', mask, 0.5)]
+
+    frame = (1, np.zeros((300, 300, 3), np.uint8))
+    source = LearnedMaskSource(lambda: frame, detect, zoom=2.0)
+    found = source.detect(['KeyChain'])
+    assert seen == [(300, 300, 3), (150, 150, 3)] and len(found) == 2
+    zoomed = found[1].mask
+    assert zoomed.shape == (300, 300) and zoomed.sum() == 25 and zoomed[75:80, 75:80].all()
+    with pytest.raises(ValueError, match='below 1'):
+        LearnedMaskSource(lambda: frame, detect, zoom=0.5)

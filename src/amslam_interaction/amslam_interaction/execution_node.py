@@ -128,6 +128,10 @@ class ExecutionParameters:
     mask_min_confidence: float = param(
         0.3, 'learned mask source: the least confidence (calibrated: the probability that the '
         'mask is right) of a mask an interaction is tried with', low=0.0, high=1.0)
+    mask_zoom: float = param(
+        1.0, 'learned mask source: also segment the central 1/zoom of the frame at the '
+        "segmenter's full input size (small objects seen larger; 1: the whole frame only)",
+        low=1.0)
     image_wait_s: float = param(2.0, 'learned mask source: seconds to wait for the camera image '
                                 'of the current step', low=0.0)
     interaction_checkpoint: str = param('', "the transformer interaction policy's checkpoint "
@@ -398,6 +402,9 @@ class ExecutionNode(Node):
 
     def mask_min_confidence(self) -> float:
         return self.params.mask_min_confidence
+
+    def mask_zoom(self) -> float:
+        return self.params.mask_zoom
 
     def interaction_checkpoint(self) -> str:
         return self.params.interaction_checkpoint

@@ -45,6 +45,21 @@ def centre_distance(mask: np.ndarray) -> float:
     return float(min(np.hypot(dx, dy) / np.sqrt(2.0), 1.0))
 
 
+def centre_detections(detect: Detect, rgb: np.ndarray, zoom: float) -> list[Detection]:
+    """The detections of the frame's centre, ``1 / zoom`` of its width and height, seen at the
+    detector's full input size (small objects ``zoom`` times larger, as from nearer), with their
+    masks placed back in the whole frame."""
+    height, width = rgb.shape[:2]
+    rows, cols = max(1, round(height / zoom)), max(1, round(width / zoom))
+    top, left = (height - rows) // 2, (width - cols) // 2
+    out = []
+    for det in detect(np.ascontiguousarray(rgb[top:top + rows, left:left + cols])):
+        mask = np.zeros((height, width), dtype=bool)
+        mask[top:top + rows, left:left + cols] = det.mask
+        out.append(replace(det, mask=mask))
+    return out
+
+
 def pick_instance(detections: Iterable[Detection], object_type: str,
                   min_confidence: float = MIN_CONFIDENCE,
                   centre_weight: float = CENTRE_WEIGHT,
@@ -75,13 +90,16 @@ class LearnedMaskSource(MaskSource):
     name = 'learned'
 
     def __init__(self, fetch: ImageFetch, detect: Detect,
-                 min_confidence: float = MIN_CONFIDENCE) -> None:
+                 min_confidence: float = MIN_CONFIDENCE, zoom: float = 1.0) -> None:
         super().__init__()
         if not 0.0 <= min_confidence <= 1.0:
             raise ValueError(f'min_confidence {min_confidence} outside [0, 1]')
+        if zoom < 1.0:
+            raise ValueError(f'zoom {zoom} below 1')
         self.fetch = fetch
         self.detector = detect
         self.min_confidence = min_confidence
+        self.zoom = zoom
         self._stamp: int | None = None
         self._detections: list[Detection] = []
 
@@ -92,8 +110,11 @@ class LearnedMaskSource(MaskSource):
             return None
         stamp, rgb = frame
         if stamp != self._stamp:
+            found = self.detector(rgb)
+            if self.zoom > 1.0:
+                found = found + centre_detections(self.detector, rgb, self.zoom)
             self._detections = [replace(d, object_id=f'segment:{stamp}:{k}')
-                                for k, d in enumerate(self.detector(rgb))]
+                                for k, d in enumerate(found)]
             self._stamp = stamp
         return self._detections
 
@@ -122,9 +143,10 @@ class LearnedMaskSource(MaskSource):
 def from_wiring(wiring: Any) -> MaskSource:
     """The factory of ``mask_source: learned`` (``wiring``: :class:`~.parts.ExecutionWiring`):
     the segmenter of ``wiring.mask_checkpoint()`` ('' = shipped) on ``wiring.latest_image()``,
-    masks of at least ``wiring.mask_min_confidence()``."""
+    masks of at least ``wiring.mask_min_confidence()``, the centre also seen ``wiring.mask_zoom()``
+    times larger."""
     from amslam_mapping.segmenter.inference import Segmenter
 
     segmenter = Segmenter.load(wiring.mask_checkpoint() or None)
     return LearnedMaskSource(wiring.latest_image, segmenter.detect,
-                             wiring.mask_min_confidence())
+                             wiring.mask_min_confidence(), wiring.mask_zoom())

@@ -64,6 +64,9 @@ class ExecutionWiring(Protocol):
     def mask_min_confidence(self) -> float:
         """The learned mask source's least confidence of a mask it returns."""
 
+    def mask_zoom(self) -> float:
+        """The learned mask source's magnification of the frame's centre (1: none)."""
+
     def interaction_checkpoint(self) -> str:
         """The transformer interaction policy's checkpoint file ('': the shipped one)."""
 

@@ -105,6 +105,7 @@ def instances_from_maps(classes: np.ndarray, top_prob: np.ndarray, boundary: np.
     labels = np.zeros(size, dtype=np.int32)
     out: list[RawInstance] = []
     cut = boundary >= boundary_threshold
+    flat_prob, flat_boundary = top_prob.ravel(), boundary.ravel()
     present = np.flatnonzero(np.bincount(classes.ravel(), minlength=len(instance_classes))
                              >= min_area)
     for c in present:
@@ -114,12 +115,15 @@ def instances_from_maps(classes: np.ndarray, top_prob: np.ndarray, boundary: np.
         n, lab = _components(mask, mask & ~cut)
         if n == 0:
             continue
-        flat = lab.ravel().astype(np.int64)
+        # only the class's own pixels (every one of them has a label 1..n)
+        where = np.flatnonzero(mask.ravel())
+        flat = lab.ravel()[where].astype(np.int64)
+        prob = flat_prob[where]
         area = np.bincount(flat, minlength=n + 1)[1:]
-        psum = np.bincount(flat, weights=top_prob.ravel(), minlength=n + 1)[1:]
-        low = np.bincount(flat, weights=(top_prob.ravel() < 0.5), minlength=n + 1)[1:]
-        bsum = np.bincount(flat, weights=boundary.ravel(), minlength=n + 1)[1:]
-        boxes = _boxes(lab, n)
+        psum = np.bincount(flat, weights=prob, minlength=n + 1)[1:]
+        low = np.bincount(flat, weights=(prob < 0.5), minlength=n + 1)[1:]
+        bsum = np.bincount(flat, weights=flat_boundary[where], minlength=n + 1)[1:]
+        boxes = _boxes(flat, where, size[1], n)
         remap = np.zeros(n + 1, dtype=np.int32)
         for k in np.flatnonzero(area >= min_area):
             a = float(area[k])
@@ -131,17 +135,21 @@ def instances_from_maps(classes: np.ndarray, top_prob: np.ndarray, boundary: np.
     return InstanceMaps(labels, out)
 
 
-def _boxes(lab: np.ndarray, n: int) -> np.ndarray:
-    """``int [n, 4]``: (row min, row max, col min, col max) of labels 1..n of ``lab``."""
-    rows, cols = np.nonzero(lab)
-    which = lab[rows, cols].astype(np.int64) - 1
-    out = np.empty((n, 4), dtype=np.int64)
-    out[:, 0] = out[:, 2] = np.iinfo(np.int64).max
-    out[:, 1] = out[:, 3] = -1
-    np.minimum.at(out[:, 0], which, rows)
-    np.maximum.at(out[:, 1], which, rows)
-    np.minimum.at(out[:, 2], which, cols)
-    np.maximum.at(out[:, 3], which, cols)
+def _boxes(labels: np.ndarray, where: np.ndarray, width: int, n: int) -> np.ndarray:
+    """``int [n, 4]``: (row min, row max, col min, col max) of the labels 1..n of the pixels at
+    the flat indices ``where`` (ascending) of an image ``width`` wide; ``[0, -1, 0, -1]`` for a
+    label without pixels."""
+    rows, cols = np.divmod(where, width)
+    order = np.argsort(labels, kind='stable')   # rows ascend within a label
+    ranked = labels[order]
+    starts = np.flatnonzero(np.r_[True, ranked[1:] != ranked[:-1]])
+    ends = np.r_[starts[1:], len(ranked)] - 1
+    out = np.tile(np.array([0, -1, 0, -1], dtype=np.int64), (n, 1))
+    which = ranked[starts] - 1
+    out[which, 0] = rows[order[starts]]
+    out[which, 1] = rows[order[ends]]
+    out[which, 2] = np.minimum.reduceat(cols[order], starts)
+    out[which, 3] = np.maximum.reduceat(cols[order], starts)
     return out
 
 
