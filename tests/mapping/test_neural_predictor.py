@@ -143,8 +143,9 @@ def test_shipped_checkpoint_on_the_fixed_dev_sample() -> None:
     assert json.dumps(got)  # plain JSON values
 
 
-FLOORS = {'navigable_accuracy': 0.85, 'navigable_iou': 0.75, 'mean_iou_large': 0.12}
+FLOORS = {'navigable_accuracy': 0.88, 'navigable_iou': 0.83, 'mean_iou_large': 0.22}
 """What the shipped checkpoint must reach on the fixed sample (set from its measured figures,
-with a margin): the checkpoint of 2026-12-22 (6 epochs) measured navigable accuracy 0.894,
-navigable IoU 0.819 and mean IoU over the large types 0.181 there; the one before it (1 epoch)
-0.907, 0.840 and 0.092, which the last floor now fails."""
+with a margin): the checkpoint of the seventh session of 2026-12-22 (two threads, 22.5 epochs
+kept) measured navigable accuracy 0.913, navigable IoU 0.850 and mean IoU over the large types
+0.267 there; the one before it (6 epochs, one thread) 0.894, 0.819 and 0.181, which the last
+two floors fail."""
