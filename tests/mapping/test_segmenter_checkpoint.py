@@ -62,3 +62,46 @@ def test_confidences_are_probabilities(report: dict[str, Any]) -> None:
     assert cal['predictions'] > 0
     assert all(0.0 <= b['low'] < b['high'] <= 1.0 for b in cal['bins'])
     assert 0.0 <= cal['ece'] <= 0.25
+
+
+def _right_type_under(mask: np.ndarray, ids: np.ndarray, types: dict[int, int],
+                      wanted: int) -> bool:
+    """Whether the instance the simulator would take for ``mask`` (best IoU) is of ``wanted``."""
+    best, best_iou = None, 0.0
+    for iid in types:
+        inst = ids == iid
+        iou = float((mask & inst).sum() / (mask | inst).sum())
+        if iou > best_iou:
+            best, best_iou = iid, iou
+    return best is not None and types[best] == wanted
+
+
+def test_the_type_query_finds_small_objects_the_instances_miss() -> None:
+    """Per frame of the sample and small type in it (>= 20 px): does the mask source's mask
+    point at an object of that type? Measured with the shipped checkpoint: 14 of 38 with the
+    type query (mask_query 0.05), 4 of 38 from the arg-max instances alone."""
+    from amslam_interaction.learned_masks import QUERY_THRESHOLD, LearnedMaskSource
+    from amslam_mapping.segmenter.classes import CLASS_NAMES, SMALL_CLASSES
+
+    seg = Segmenter.load()
+    hits = {'instances': 0, 'query': 0}
+    asked = 0
+    with np.load(SAMPLE) as data:
+        rgb, targets, ids = data['rgb'], data['targets'], data['ids']
+    for k in range(len(rgb)):
+        classes = targets[k] & np.uint8(0x7F)
+        types = {int(i): int(np.bincount(classes[ids[k] == i]).argmax())
+                 for i in np.unique(ids[k]) if i != 0}
+        small = {c for i, c in types.items() if c in SMALL_CLASSES and (ids[k] == i).sum() >= 20}
+        frame = (k, rgb[k])
+        sources = {'instances': LearnedMaskSource(lambda f=frame: f, seg.detect),
+                   'query': LearnedMaskSource(lambda f=frame: f, seg.detect,
+                                              analyse=seg.analyse,
+                                              query_threshold=QUERY_THRESHOLD)}
+        for c in small:
+            asked += 1
+            for name, source in sources.items():
+                det = source.mask(CLASS_NAMES[c])
+                hits[name] += det is not None and _right_type_under(det.mask, ids[k], types, c)
+    assert asked == 38
+    assert hits['query'] >= 12 and hits['query'] >= 2 * hits['instances'], hits

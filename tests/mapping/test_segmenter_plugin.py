@@ -97,6 +97,9 @@ class FakeWiring:
     def mask_zoom(self) -> float:
         return 2.0
 
+    def mask_query(self) -> float:
+        return 0.25
+
 
 def test_learned_mask_source_builds_from_the_registry(tiny_checkpoint: Path) -> None:
     wiring = FakeWiring(str(tiny_checkpoint))

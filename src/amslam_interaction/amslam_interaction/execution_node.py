@@ -132,6 +132,10 @@ class ExecutionParameters:
         1.0, 'learned mask source: also segment the central 1/zoom of the frame at the '
         "segmenter's full input size (small objects seen larger; 1: the whole frame only)",
         low=1.0)
+    mask_query: float = param(
+        0.05, "learned mask source: when no instance of the type reaches mask_min_confidence, "
+        "ask the segmenter's softmax for the type and take its most probable component among "
+        'the pixels of at least this probability (0: off)', low=0.0, high=0.99)
     image_wait_s: float = param(2.0, 'learned mask source: seconds to wait for the camera image '
                                 'of the current step', low=0.0)
     interaction_checkpoint: str = param('', "the transformer interaction policy's checkpoint "
@@ -405,6 +409,9 @@ class ExecutionNode(Node):
 
     def mask_zoom(self) -> float:
         return self.params.mask_zoom
+
+    def mask_query(self) -> float:
+        return self.params.mask_query
 
     def interaction_checkpoint(self) -> str:
         return self.params.interaction_checkpoint

@@ -10,6 +10,14 @@ chosen for). Instances below ``min_confidence`` (the node's ``mask_min_confidenc
 (``prefer_object_id``) is ground truth and is ignored: nothing here reads the simulator. Each
 detection of a frame is named ``segment:<stamp>:<k>``, so that an instance an interaction failed
 on (``exclude_object_ids``) is passed over on that frame.
+
+**Type query** (``query_threshold`` > 0, the node's ``mask_query``): when no instance of the
+type reaches ``min_confidence``, the segmenter's softmax is asked for the type itself
+(:meth:`amslam_mapping.segmenter.inference.FrameAnalysis.query`: the components where the
+summed probability of its classes reaches the threshold) and the component with the best mean
+probability less the centre penalty is returned. An arg-max instance needs the type to win every
+pixel; a mug whose pixels split their votes between Mug, Cup and Bowl has none, while its Mug
+probability still stands out where it is.
 """
 
 from __future__ import annotations
@@ -27,11 +35,27 @@ from .interaction_policy import MaskSource
 
 MIN_CONFIDENCE = 0.3
 """Masks less confident than this are not used for an interaction."""
+QUERY_THRESHOLD = 0.05
+"""The node's default ``mask_query``: chosen on the segmenter's held-out train floor plans
+(Table 5's subgoal evaluation of 40 alfred_train trajectories there, 404 subgoals: overall
+success 13.9 % without the query, 67.3 % at 0.05, 61.9 % at 0.1, 55.0 % at 0.15, 42.1 % at
+0.25, 64.9 % at 0.02)."""
 CENTRE_WEIGHT = 0.5
 """Score penalty of a mask whose centroid lies in an image corner (linear in the distance)."""
 
 ImageFetch = Callable[[], tuple[int, np.ndarray] | None]
 Detect = Callable[[np.ndarray], list[Detection]]
+Analyse = Callable[[np.ndarray], Any]
+"""``analyse(rgb) -> FrameAnalysis`` (``amslam_mapping.segmenter.inference.Segmenter``)."""
+
+
+def query_classes(object_type: str) -> list[int]:
+    """The segmenter's instance classes that count for ``object_type`` (map aliases too:
+    Sink asks for SinkBasin), the type's own class first."""
+    from amslam_mapping.segmenter.classes import CLASS_NAMES, INSTANCE_CLASSES
+
+    found = [k for k in INSTANCE_CLASSES if matches_target(CLASS_NAMES[k], object_type)]
+    return sorted(found, key=lambda k: CLASS_NAMES[k] != object_type)
 
 
 def centre_distance(mask: np.ndarray) -> float:
@@ -90,18 +114,27 @@ class LearnedMaskSource(MaskSource):
     name = 'learned'
 
     def __init__(self, fetch: ImageFetch, detect: Detect,
-                 min_confidence: float = MIN_CONFIDENCE, zoom: float = 1.0) -> None:
+                 min_confidence: float = MIN_CONFIDENCE, zoom: float = 1.0,
+                 analyse: Analyse | None = None, query_threshold: float = 0.0) -> None:
         super().__init__()
         if not 0.0 <= min_confidence <= 1.0:
             raise ValueError(f'min_confidence {min_confidence} outside [0, 1]')
         if zoom < 1.0:
             raise ValueError(f'zoom {zoom} below 1')
+        if not 0.0 <= query_threshold < 1.0:
+            raise ValueError(f'query_threshold {query_threshold} outside [0, 1)')
+        if query_threshold > 0.0 and analyse is None:
+            raise ValueError('a type query (query_threshold > 0) needs analyse')
         self.fetch = fetch
         self.detector = detect
+        self.analyser = analyse
         self.min_confidence = min_confidence
         self.zoom = zoom
+        self.query_threshold = query_threshold
         self._stamp: int | None = None
         self._detections: list[Detection] = []
+        self._analysis: Any = None
+        self._queried: dict[str, list[Detection]] = {}
 
     def _current(self) -> list[Detection] | None:
         frame = self.fetch()
@@ -110,7 +143,12 @@ class LearnedMaskSource(MaskSource):
             return None
         stamp, rgb = frame
         if stamp != self._stamp:
-            found = self.detector(rgb)
+            if self.query_threshold > 0.0 and self.analyser is not None:
+                self._analysis = self.analyser(rgb)
+                found = list(self._analysis.detections)
+            else:
+                found = self.detector(rgb)
+            self._queried = {}
             if self.zoom > 1.0:
                 found = found + centre_detections(self.detector, rgb, self.zoom)
             self._detections = [replace(d, object_id=f'segment:{stamp}:{k}')
@@ -125,6 +163,14 @@ class LearnedMaskSource(MaskSource):
             return None
         det = pick_instance(detections, object_type, self.min_confidence,
                             exclude_object_ids=exclude_object_ids)
+        if det is None and self.query_threshold > 0.0:
+            det = pick_instance(self._query(object_type), object_type, self.query_threshold,
+                                exclude_object_ids=exclude_object_ids)
+            if det is not None:
+                self.last_message = (f'segmenter: no {object_type} instance of confidence >= '
+                                     f'{self.min_confidence}; type query: mean probability '
+                                     f'{det.confidence:.2f}')
+                return det
         if det is None:
             seen = sorted({d.object_type for d in detections})
             self.last_message = (f'segmenter: no {object_type} of confidence >= '
@@ -132,6 +178,15 @@ class LearnedMaskSource(MaskSource):
             return None
         self.last_message = f'segmenter: {det.object_type} confidence {det.confidence:.2f}'
         return det
+
+    def _query(self, object_type: str) -> list[Detection]:
+        """The type query's components of the current frame (cached per type and frame)."""
+        if object_type not in self._queried:
+            found = self._analysis.query(query_classes(object_type), self.query_threshold)
+            self._queried[object_type] = [
+                replace(d, object_id=f'segment:{self._stamp}:q:{object_type}:{k}')
+                for k, d in enumerate(found)]
+        return self._queried[object_type]
 
     def detect(self, object_types: Iterable[str]) -> list[Detection]:
         """Every detection of the types (the horizon search scores the largest confident one)."""
@@ -144,9 +199,10 @@ def from_wiring(wiring: Any) -> MaskSource:
     """The factory of ``mask_source: learned`` (``wiring``: :class:`~.parts.ExecutionWiring`):
     the segmenter of ``wiring.mask_checkpoint()`` ('' = shipped) on ``wiring.latest_image()``,
     masks of at least ``wiring.mask_min_confidence()``, the centre also seen ``wiring.mask_zoom()``
-    times larger."""
+    times larger, the type query at ``wiring.mask_query()`` (0: off)."""
     from amslam_mapping.segmenter.inference import Segmenter
 
     segmenter = Segmenter.load(wiring.mask_checkpoint() or None)
     return LearnedMaskSource(wiring.latest_image, segmenter.detect,
-                             wiring.mask_min_confidence(), wiring.mask_zoom())
+                             wiring.mask_min_confidence(), wiring.mask_zoom(),
+                             segmenter.analyse, wiring.mask_query())

@@ -67,6 +67,9 @@ class ExecutionWiring(Protocol):
     def mask_zoom(self) -> float:
         """The learned mask source's magnification of the frame's centre (1: none)."""
 
+    def mask_query(self) -> float:
+        """The learned mask source's type-query pixel threshold (0: no type query)."""
+
     def interaction_checkpoint(self) -> str:
         """The transformer interaction policy's checkpoint file ('': the shipped one)."""
 

@@ -221,13 +221,23 @@ class Row:
     log: list[str] = field(default_factory=list)
 
 
+@dataclass(frozen=True)
+class MaskSettings:
+    """The learned mask source's settings (execution_node's ``mask_min_confidence`` and
+    ``mask_query``)."""
+
+    min_confidence: float = 0.3
+    query: float = 0.05
+
+
 class Evaluator:
     """Runs the configurations of ``names`` over the subgoals of a split (module docstring)."""
 
     def __init__(self, names: list[str], checkpoint: str = '', mask_checkpoint: str = '',
-                 annotations: int = 0) -> None:
+                 annotations: int = 0, masks: MaskSettings | None = None) -> None:
         self.session = EpisodeSession(SimConfig(max_steps=10**6, max_failures=10**6))
         self.names = names
+        self.masks = masks or MaskSettings()
         self.annotations = annotations
         self._stamp = 0
         self.skipped = 0
@@ -251,7 +261,9 @@ class Evaluator:
             from amslam_mapping.segmenter.inference import Segmenter
 
             segmenter = Segmenter.load(mask_checkpoint or None)
-            return Parts(policy, LearnedMaskSource(self._image, segmenter.detect))
+            return Parts(policy, LearnedMaskSource(
+                self._image, segmenter.detect, self.masks.min_confidence,
+                analyse=segmenter.analyse, query_threshold=self.masks.query))
         raise ValueError(f'unknown policy {name!r} (known: {", ".join(POLICIES)})')
 
     def trajectory(self, split: str, k: int, traj: dict[str, Any]) -> list[Row]:
@@ -372,16 +384,37 @@ def table_markdown(summary: dict[str, Any]) -> str:
     return '\n'.join(lines) + '\n'
 
 
+def floor_plan_filter(text: str) -> frozenset[str]:
+    """``--floor-plans``: names, or ``segmenter-validation`` for the floor plans the segmenter
+    was not trained on (:data:`amslam_mapping.segmenter.data.VALIDATION_FLOOR_PLANS`)."""
+    names: set[str] = set()
+    for item in (t.strip() for t in text.split(',')):
+        if item == 'segmenter-validation':
+            from amslam_mapping.segmenter.data import VALIDATION_FLOOR_PLANS
+
+            names.update(VALIDATION_FLOOR_PLANS)
+        elif item:
+            names.add(item)
+    return frozenset(names)
+
+
 def run(split: str, names: list[str], checkpoint: str = '', mask_checkpoint: str = '',
         trajectories: int = 0, annotations: int = 0, out: Path | None = None,
-        directory: str | None = None) -> dict[str, Any]:
-    """Evaluate, write ``results.json``, ``subgoals.jsonl`` and ``table.md`` under ``out``."""
+        directory: str | None = None, masks: MaskSettings = MaskSettings(),
+        floor_plans: frozenset[str] = frozenset()) -> dict[str, Any]:
+    """Evaluate, write ``results.json``, ``subgoals.jsonl`` and ``table.md`` under ``out``
+    (``floor_plans``: only trajectories of these, before ``trajectories`` spreads its pick)."""
     if split not in SPLITS:
         raise ValueError(f'split {split!r} is not allowed (one of {", ".join(SPLITS)})')
     provider = alfred_replica.provider(directory)
     refs = provider.trajectory_refs(split)
-    chosen = select(len(refs), None, trajectories or None)
-    evaluator = Evaluator(names, checkpoint, mask_checkpoint, annotations)
+    pool = list(range(len(refs)))
+    if floor_plans:
+        pool = [k for k in pool if refs[k].floor_plan in floor_plans]
+        if not pool:
+            raise ValueError(f'no trajectory of {split} on {sorted(floor_plans)}')
+    chosen = [pool[i] for i in select(len(pool), None, trajectories or None)]
+    evaluator = Evaluator(names, checkpoint, mask_checkpoint, annotations, masks)
     rows: list[Row] = []
     bar = Progress(len(chosen), f'subgoal eval {split}')
     t0 = time.monotonic()
@@ -392,6 +425,7 @@ def run(split: str, names: list[str], checkpoint: str = '', mask_checkpoint: str
     bar.close()
     summary = summarise(rows, names)
     result = {'split': split, 'trajectories': len(chosen),
+              'floor_plans': sorted(floor_plans) or 'all', 'masks': masks.__dict__,
               'skipped_subgoals': evaluator.skipped, 'policies': {
         n: POLICY_NAMES[n] for n in names}, 'checkpoint': checkpoint or 'shipped',
         'mask_checkpoint': mask_checkpoint or 'shipped', 'seconds': round(
@@ -415,7 +449,9 @@ def main_eval(args: argparse.Namespace) -> int:
     if unknown:
         raise SystemExit(f'unknown policies {unknown} (known: {", ".join(POLICIES)})')
     result = run(args.split, names, args.checkpoint, args.mask_checkpoint, args.trajectories,
-                 args.annotations, Path(args.out), args.alfred_data)
+                 args.annotations, Path(args.out), args.alfred_data,
+                 masks=MaskSettings(args.mask_min_confidence, args.mask_query),
+                 floor_plans=floor_plan_filter(args.floor_plans))
     print(table_markdown(result['success_rate']))
     print(json.dumps({k: v for k, v in result.items() if k != 'paper'}, indent=1))
     return 0

@@ -78,6 +78,13 @@ def parser() -> argparse.ArgumentParser:
                    help='comma-separated: transformer-learned (learned masks), '
                    'transformer-oracle (ORACLE masks), oracle (ORACLE rule decomposition and '
                    'masks)')
+    e.add_argument('--mask-min-confidence', type=float, default=0.3,
+                   help="learned masks: execution_node's mask_min_confidence")
+    e.add_argument('--mask-query', type=float, default=0.05,
+                   help="learned masks: execution_node's mask_query (0: off)")
+    e.add_argument('--floor-plans', default='',
+                   help='comma-separated floor plans to keep (e.g. the segmenter\'s held-out '
+                   'train floor plans: "segmenter-validation"); empty: all')
     e.add_argument('--trajectories', type=int, default=0,
                    help='0: every trajectory; N: N evenly spaced ones')
     e.add_argument('--annotations', type=int, default=0,

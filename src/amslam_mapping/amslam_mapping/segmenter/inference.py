@@ -77,6 +77,60 @@ class FrameMaps:
     classes: np.ndarray
     top_prob: np.ndarray
     boundary: np.ndarray
+    probabilities: np.ndarray | None = None
+    """``float32 [B, S, S, C]`` the whole softmax over the types, when asked for."""
+
+
+QUERY_THRESHOLD = 0.25
+"""Pixels whose probability of the queried type reaches this form its query components."""
+
+
+@dataclass
+class FrameAnalysis:
+    """One frame's instances (:meth:`Segmenter.detect`) and the softmax they came from.
+
+    :meth:`query` asks the softmax for one type directly: the arg-max instances lose an object
+    whose pixels split their votes between look-alike types (a mug read as part cup, part
+    bowl), while the probability of the asked type, summed over its classes, still stands out
+    where the object is.
+    """
+
+    detections: list[Detection]
+    probabilities: np.ndarray | None
+    frame_shape: tuple[int, int]
+    min_area: int = 2
+
+    def query(self, class_indices: list[int],
+              threshold: float = QUERY_THRESHOLD) -> list[Detection]:
+        """The 4-connected components where the summed probability of ``class_indices``
+        reaches ``threshold``, as detections of the first class's type, masks at the frame's
+        size. Their confidence is the component's mean probability of the type: a score, NOT
+        calibrated like the instances' (the calibration is fitted to arg-max instances)."""
+        if self.probabilities is None:
+            raise ValueError('this analysis kept no probabilities (analyse(rgb, True))')
+        if not class_indices:
+            return []
+        prob = self.probabilities[..., class_indices].sum(axis=-1)
+        region = prob >= threshold
+        if not region.any():
+            return []
+        n, lab = cv2.connectedComponents(region.view(np.uint8), connectivity=4,
+                                         ltype=cv2.CV_32S)
+        flat = lab.ravel()
+        area = np.bincount(flat, minlength=n)
+        mass = np.bincount(flat, weights=prob.ravel(), minlength=n)
+        keep = [k for k in range(1, n) if area[k] >= self.min_area]
+        if not keep:
+            return []
+        height, width = self.frame_shape
+        big = resize_labels(lab.astype(np.int32), height, width)
+        name = CLASS_NAMES[class_indices[0]]
+        out = []
+        for k in keep:
+            mask = big == k
+            if mask.any():
+                out.append(Detection(name, mask, float(mass[k] / area[k])))
+        return out
 
 
 class Segmenter:
@@ -122,8 +176,9 @@ class Segmenter:
                                      else cv2.INTER_LINEAR))
 
     @torch.inference_mode()
-    def maps(self, batch: np.ndarray) -> FrameMaps:
-        """``uint8 [B, S, S, 3]`` frames at the model's size -> :class:`FrameMaps`."""
+    def maps(self, batch: np.ndarray, keep_probabilities: bool = False) -> FrameMaps:
+        """``uint8 [B, S, S, 3]`` frames at the model's size -> :class:`FrameMaps` (with the
+        whole softmax when ``keep_probabilities``)."""
         x = torch.from_numpy(np.ascontiguousarray(batch)).to(self.device)
         x = x.permute(0, 3, 1, 2).float().div_(255.0)
         if self.device.type == 'cpu':
@@ -139,8 +194,10 @@ class Segmenter:
         rows = types[where]
         top[where] = (rows - best[where].unsqueeze(-1)).exp_().sum(dim=-1).reciprocal_()
         boundary = torch.sigmoid(logits[:, n])
+        probs = (torch.softmax(types.float(), dim=-1).cpu().numpy() if keep_probabilities
+                 else None)
         return FrameMaps(classes.cpu().numpy(), top.float().cpu().numpy(),
-                         boundary.float().cpu().numpy())
+                         boundary.float().cpu().numpy(), probs)
 
     # -- instances --------------------------------------------------------------------------
     def instances(self, maps: FrameMaps, k: int = 0) -> tuple[InstanceMaps, np.ndarray]:
@@ -155,15 +212,20 @@ class Segmenter:
 
     def detect(self, rgb: np.ndarray) -> list[Detection]:
         """``uint8 [H, W, 3]`` -> one :class:`Detection` per instance, masks ``bool [H, W]``."""
+        return self.analyse(rgb, keep_probabilities=False).detections
+
+    def analyse(self, rgb: np.ndarray, keep_probabilities: bool = True) -> FrameAnalysis:
+        """:meth:`detect`'s instances and (``keep_probabilities``) the per-pixel type
+        probabilities of the same network pass, for :meth:`FrameAnalysis.query`."""
         height, width = rgb.shape[:2]
-        maps = self.maps(self.prepare(rgb)[None])
+        maps = self.maps(self.prepare(rgb)[None], keep_probabilities)
         found, conf = self.instances(maps)
-        if not found.instances:
-            return []
-        labels = resize_labels(found.labels, height, width)
         out = []
-        for inst, c in zip(found.instances, conf, strict=True):
-            mask = labels == inst.label
-            if mask.any():
-                out.append(Detection(CLASS_NAMES[inst.class_index], mask, float(c)))
-        return out
+        if found.instances:
+            labels = resize_labels(found.labels, height, width)
+            for inst, c in zip(found.instances, conf, strict=True):
+                mask = labels == inst.label
+                if mask.any():
+                    out.append(Detection(CLASS_NAMES[inst.class_index], mask, float(c)))
+        probs = None if maps.probabilities is None else maps.probabilities[0]
+        return FrameAnalysis(out, probs, (height, width), self.min_area)
