@@ -124,3 +124,23 @@ def test_analyse_keeps_the_softmax_of_the_pass_detect_makes(tmp_path: Path) -> N
         (d.object_type, d.confidence) for d in analysis.detections]
     for det in analysis.query(query_classes('Apple'), 0.005):
         assert det.mask.shape == (300, 300) and det.mask.any()
+
+
+def test_a_mask_an_interaction_failed_on_is_passed_over_on_the_next_frames() -> None:
+    """A failed action is a step and brings a new frame: the detections are named again, and
+    the object whose mask was refused must not come back under its new name."""
+    far = np.zeros((20, 20), dtype=bool)
+    far[2:6, 2:6] = True
+    near = np.zeros((20, 20), dtype=bool)
+    near[12:18, 12:18] = True
+    frame = [(1, np.zeros((20, 20, 3), np.uint8))]
+    # the far book is the more confident one, nearer the centre
+    books = [Detection('Book', far, 0.9), Detection('Book', near, 0.5)]
+    source = LearnedMaskSource(lambda: frame[0], lambda rgb: list(books))
+    first = source.mask('Book')
+    assert first is not None and first.mask is not None and first.mask[3, 3]
+    frame[0] = (2, frame[0][1])                   # the failed PickupObject: a new frame
+    again = source.mask('Book', exclude_object_ids=[first.object_id or ''])
+    assert again is not None and again.mask[14, 14] and again.object_id != first.object_id
+    # without the exclusion the far one is chosen again
+    assert source.mask('Book').mask[3, 3]

@@ -9,7 +9,9 @@ chosen for). Instances below ``min_confidence`` (the node's ``mask_min_confidenc
 :data:`MIN_CONFIDENCE`) are never returned. The planned instance id
 (``prefer_object_id``) is ground truth and is ignored: nothing here reads the simulator. Each
 detection of a frame is named ``segment:<stamp>:<k>``, so that an instance an interaction failed
-on (``exclude_object_ids``) is passed over on that frame.
+on (``exclude_object_ids``) is passed over; since a failed action is a step and brings a new
+frame, a mask named there that was returned on an earlier frame also passes over every detection
+overlapping it (IoU >= :data:`SAME_MASK_IOU`): the same object seen again.
 
 **Type query** (``query_threshold`` > 0, the node's ``mask_query``): when no instance of the
 type reaches ``min_confidence``, the segmenter's softmax is asked for the type itself
@@ -22,6 +24,7 @@ probability still stands out where it is.
 
 from __future__ import annotations
 
+from collections import OrderedDict
 from collections.abc import Callable, Iterable, Sequence
 from dataclasses import replace
 from typing import Any
@@ -40,6 +43,10 @@ QUERY_THRESHOLD = 0.05
 (Table 5's subgoal evaluation of 40 alfred_train trajectories there, 404 subgoals: overall
 success 13.9 % without the query, 67.3 % at 0.05, 61.9 % at 0.1, 55.0 % at 0.15, 42.1 % at
 0.25, 64.9 % at 0.02)."""
+SAME_MASK_IOU = 0.5
+"""A detection overlapping an excluded mask of an earlier frame this much is the same object."""
+REMEMBERED_MASKS = 64
+"""Masks returned lately, kept so that an exclusion can name one of an earlier frame."""
 CENTRE_WEIGHT = 0.5
 """Score penalty of a mask whose centroid lies in an image corner (linear in the distance)."""
 
@@ -56,6 +63,14 @@ def query_classes(object_type: str) -> list[int]:
 
     found = [k for k in INSTANCE_CLASSES if matches_target(CLASS_NAMES[k], object_type)]
     return sorted(found, key=lambda k: CLASS_NAMES[k] != object_type)
+
+
+def mask_iou(a: np.ndarray, b: np.ndarray) -> float:
+    """Intersection over union of two bool masks of one shape (0 when both are empty)."""
+    if a.shape != b.shape:
+        return 0.0
+    union = int(np.count_nonzero(a | b))
+    return float(np.count_nonzero(a & b)) / union if union else 0.0
 
 
 def centre_distance(mask: np.ndarray) -> float:
@@ -135,6 +150,7 @@ class LearnedMaskSource(MaskSource):
         self._detections: list[Detection] = []
         self._analysis: Any = None
         self._queried: dict[str, list[Detection]] = {}
+        self._returned: OrderedDict[str, np.ndarray] = OrderedDict()
 
     def _current(self) -> list[Detection] | None:
         frame = self.fetch()
@@ -161,23 +177,42 @@ class LearnedMaskSource(MaskSource):
         detections = self._current()
         if detections is None:
             return None
-        det = pick_instance(detections, object_type, self.min_confidence,
-                            exclude_object_ids=exclude_object_ids)
+        excluded = [self._returned[i] for i in exclude_object_ids if i in self._returned]
+        det = pick_instance(self._passed(detections, object_type, excluded), object_type,
+                            self.min_confidence, exclude_object_ids=exclude_object_ids)
         if det is None and self.query_threshold > 0.0:
-            det = pick_instance(self._query(object_type), object_type, self.query_threshold,
+            det = pick_instance(self._passed(self._query(object_type), object_type, excluded),
+                                object_type, self.query_threshold,
                                 exclude_object_ids=exclude_object_ids)
             if det is not None:
                 self.last_message = (f'segmenter: no {object_type} instance of confidence >= '
                                      f'{self.min_confidence}; type query: mean probability '
                                      f'{det.confidence:.2f}')
-                return det
+                return self._remember(det)
         if det is None:
             seen = sorted({d.object_type for d in detections})
             self.last_message = (f'segmenter: no {object_type} of confidence >= '
                                  f'{self.min_confidence} (sees {", ".join(seen) or "nothing"})')
             return None
         self.last_message = f'segmenter: {det.object_type} confidence {det.confidence:.2f}'
+        return self._remember(det)
+
+    def _remember(self, det: Detection) -> Detection:
+        if det.object_id is not None:
+            self._returned[det.object_id] = det.mask
+            self._returned.move_to_end(det.object_id)
+            while len(self._returned) > REMEMBERED_MASKS:
+                self._returned.popitem(last=False)
         return det
+
+    @staticmethod
+    def _passed(detections: list[Detection], object_type: str,
+                excluded: list[np.ndarray]) -> list[Detection]:
+        """The detections of ``object_type`` that overlap none of the ``excluded`` masks."""
+        if not excluded:
+            return detections
+        return [d for d in detections if matches_target(d.object_type, object_type)
+                and all(mask_iou(d.mask, m) < SAME_MASK_IOU for m in excluded)]
 
     def _query(self, object_type: str) -> list[Detection]:
         """The type query's components of the current frame (cached per type and frame)."""
