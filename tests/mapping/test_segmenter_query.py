@@ -116,6 +116,8 @@ def test_analyse_keeps_the_softmax_of_the_pass_detect_makes(tmp_path: Path) -> N
     seg = Segmenter.load(path)
     rgb = np.random.default_rng(1).integers(0, 256, (300, 300, 3), dtype=np.uint8)
     analysis = seg.analyse(rgb)
+    assert analysis.probabilities is None and analysis.logits is not None  # taken when asked
+    analysis.query(query_classes('Apple'), 0.5)
     assert analysis.probabilities is not None
     assert analysis.probabilities.shape == (128, 128, N_CLASSES)
     np.testing.assert_allclose(analysis.probabilities.sum(-1), 1.0, atol=1e-4)

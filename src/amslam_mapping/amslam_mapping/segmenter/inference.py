@@ -77,8 +77,9 @@ class FrameMaps:
     classes: np.ndarray
     top_prob: np.ndarray
     boundary: np.ndarray
-    probabilities: np.ndarray | None = None
-    """``float32 [B, S, S, C]`` the whole softmax over the types, when asked for."""
+    type_logits: Any = None
+    """``torch.Tensor [B, S, S, C]`` the type logits, when asked for (their softmax is taken
+    only if a query needs it)."""
 
 
 QUERY_THRESHOLD = 0.25
@@ -97,8 +98,18 @@ class FrameAnalysis:
 
     detections: list[Detection]
     probabilities: np.ndarray | None
+    """``float32 [S, S, C]`` the softmax over the types (from ``logits`` at the first query)."""
     frame_shape: tuple[int, int]
     min_area: int = 2
+    logits: Any = None
+    """``torch.Tensor [S, S, C]`` the type logits the softmax is taken from when needed."""
+
+    def _probabilities(self) -> np.ndarray | None:
+        if self.probabilities is None and self.logits is not None:
+            with torch.inference_mode():
+                self.probabilities = torch.softmax(self.logits.float(), dim=-1).cpu().numpy()
+            self.logits = None
+        return self.probabilities
 
     def query(self, class_indices: list[int],
               threshold: float = QUERY_THRESHOLD) -> list[Detection]:
@@ -106,11 +117,12 @@ class FrameAnalysis:
         reaches ``threshold``, as detections of the first class's type, masks at the frame's
         size. Their confidence is the component's mean probability of the type: a score, NOT
         calibrated like the instances' (the calibration is fitted to arg-max instances)."""
-        if self.probabilities is None:
+        probabilities = self._probabilities()
+        if probabilities is None:
             raise ValueError('this analysis kept no probabilities (analyse(rgb, True))')
         if not class_indices:
             return []
-        prob = self.probabilities[..., class_indices].sum(axis=-1)
+        prob = probabilities[..., class_indices].sum(axis=-1)
         region = prob >= threshold
         if not region.any():
             return []
@@ -194,10 +206,8 @@ class Segmenter:
         rows = types[where]
         top[where] = (rows - best[where].unsqueeze(-1)).exp_().sum(dim=-1).reciprocal_()
         boundary = torch.sigmoid(logits[:, n])
-        probs = (torch.softmax(types.float(), dim=-1).cpu().numpy() if keep_probabilities
-                 else None)
         return FrameMaps(classes.cpu().numpy(), top.float().cpu().numpy(),
-                         boundary.float().cpu().numpy(), probs)
+                         boundary.float().cpu().numpy(), types if keep_probabilities else None)
 
     # -- instances --------------------------------------------------------------------------
     def instances(self, maps: FrameMaps, k: int = 0) -> tuple[InstanceMaps, np.ndarray]:
@@ -227,5 +237,5 @@ class Segmenter:
                 mask = labels == inst.label
                 if mask.any():
                     out.append(Detection(CLASS_NAMES[inst.class_index], mask, float(c)))
-        probs = None if maps.probabilities is None else maps.probabilities[0]
-        return FrameAnalysis(out, probs, (height, width), self.min_area)
+        logits = None if maps.type_logits is None else maps.type_logits[0]
+        return FrameAnalysis(out, None, (height, width), self.min_area, logits)
