@@ -52,7 +52,7 @@ def test_the_query_finds_a_type_no_pixel_votes_for() -> None:
     assert analysis.query([CLASS_INDEX['Cup'], CLASS_INDEX['Bowl']], 0.5)[0].confidence \
         == pytest.approx(0.70)
     with pytest.raises(ValueError, match='no probabilities'):
-        FrameAnalysis([], None, (20, 20)).query([CLASS_INDEX['Mug']])
+        FrameAnalysis([], None, (20, 20)).query([CLASS_INDEX['Mug']], 0.05)
 
 
 def test_query_classes_count_the_map_aliases_and_put_the_type_first() -> None:

@@ -209,8 +209,6 @@ class LearnedMaskSource(MaskSource):
     def _passed(detections: list[Detection], object_type: str,
                 excluded: list[np.ndarray]) -> list[Detection]:
         """The detections of ``object_type`` that overlap none of the ``excluded`` masks."""
-        if not excluded:
-            return detections
         return [d for d in detections if matches_target(d.object_type, object_type)
                 and all(mask_iou(d.mask, m) < SAME_MASK_IOU for m in excluded)]
 

@@ -62,7 +62,7 @@ from amslam_interaction.interaction_policy import (
     OracleInteractionPolicy,
     OracleMaskSource,
 )
-from amslam_interaction.learned_masks import LearnedMaskSource
+from amslam_interaction.learned_masks import MIN_CONFIDENCE, QUERY_THRESHOLD, LearnedMaskSource
 from amslam_interaction.subgoal_source import Subgoal
 from amslam_sim.alfred import replica as alfred_replica
 from amslam_sim.alfred.replay import select
@@ -226,8 +226,8 @@ class MaskSettings:
     """The learned mask source's settings (execution_node's ``mask_min_confidence`` and
     ``mask_query``)."""
 
-    min_confidence: float = 0.3
-    query: float = 0.05
+    min_confidence: float = MIN_CONFIDENCE
+    query: float = QUERY_THRESHOLD
 
 
 class Evaluator:

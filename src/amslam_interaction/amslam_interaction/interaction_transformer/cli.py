@@ -8,6 +8,8 @@ import json
 import sys
 from pathlib import Path
 
+from amslam_interaction.learned_masks import MIN_CONFIDENCE, QUERY_THRESHOLD
+
 from .checkpoint import DEFAULT_DIR
 from .features import FRAME_SIZE
 
@@ -78,9 +80,9 @@ def parser() -> argparse.ArgumentParser:
                    help='comma-separated: transformer-learned (learned masks), '
                    'transformer-oracle (ORACLE masks), oracle (ORACLE rule decomposition and '
                    'masks)')
-    e.add_argument('--mask-min-confidence', type=float, default=0.3,
+    e.add_argument('--mask-min-confidence', type=float, default=MIN_CONFIDENCE,
                    help="learned masks: execution_node's mask_min_confidence")
-    e.add_argument('--mask-query', type=float, default=0.05,
+    e.add_argument('--mask-query', type=float, default=QUERY_THRESHOLD,
                    help="learned masks: execution_node's mask_query (0: off)")
     e.add_argument('--floor-plans', default='',
                    help='comma-separated floor plans to keep (e.g. the segmenter\'s held-out '

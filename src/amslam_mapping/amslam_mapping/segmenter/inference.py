@@ -82,10 +82,6 @@ class FrameMaps:
     only if a query needs it)."""
 
 
-QUERY_THRESHOLD = 0.25
-"""Pixels whose probability of the queried type reaches this form its query components."""
-
-
 @dataclass
 class FrameAnalysis:
     """One frame's instances (:meth:`Segmenter.detect`) and the softmax they came from.
@@ -111,8 +107,7 @@ class FrameAnalysis:
             self.logits = None
         return self.probabilities
 
-    def query(self, class_indices: list[int],
-              threshold: float = QUERY_THRESHOLD) -> list[Detection]:
+    def query(self, class_indices: list[int], threshold: float) -> list[Detection]:
         """The 4-connected components where the summed probability of ``class_indices``
         reaches ``threshold``, as detections of the first class's type, masks at the frame's
         size. Their confidence is the component's mean probability of the type: a score, NOT
@@ -190,7 +185,7 @@ class Segmenter:
     @torch.inference_mode()
     def maps(self, batch: np.ndarray, keep_probabilities: bool = False) -> FrameMaps:
         """``uint8 [B, S, S, 3]`` frames at the model's size -> :class:`FrameMaps` (with the
-        whole softmax when ``keep_probabilities``)."""
+        type logits when ``keep_probabilities``, for a softmax taken later if needed)."""
         x = torch.from_numpy(np.ascontiguousarray(batch)).to(self.device)
         x = x.permute(0, 3, 1, 2).float().div_(255.0)
         if self.device.type == 'cpu':
