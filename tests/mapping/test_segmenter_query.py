@@ -146,3 +146,21 @@ def test_a_mask_an_interaction_failed_on_is_passed_over_on_the_next_frames() -> 
     assert again is not None and again.mask[14, 14] and again.object_id != first.object_id
     # without the exclusion the far one is chosen again
     assert source.mask('Book').mask[3, 3]
+
+
+def test_the_subgoal_eval_chooses_on_the_segmenter_held_out_floor_plans() -> None:
+    from amslam_interaction.interaction_transformer.alfred_subgoal_eval import (
+        MaskSettings,
+        floor_plan_filter,
+    )
+    from amslam_mapping.segmenter.data import VALIDATION_FLOOR_PLANS
+
+    assert floor_plan_filter('') == frozenset()
+    assert floor_plan_filter('segmenter-validation') == frozenset(VALIDATION_FLOOR_PLANS)
+    assert floor_plan_filter('FloorPlan1, segmenter-validation') == {
+        'FloorPlan1', *VALIDATION_FLOOR_PLANS}
+    # the dev_unseen floor plans are never among those the choice is made on
+    assert not {'FloorPlan7', 'FloorPlan201', 'FloorPlan309', 'FloorPlan408'} \
+        & set(VALIDATION_FLOOR_PLANS)
+    assert MaskSettings().query == ExecutionParameters().mask_query
+    assert MaskSettings().min_confidence == ExecutionParameters().mask_min_confidence
