@@ -2,8 +2,10 @@
 
     orchestrate.py eval --split S --episodes N --variant V --out DIR [--start I] [--stride K]
                         [--workers W] [--shard i/n] [--resume] [--episode-limit SECONDS]
+                        [--floor-plans NAMES|segmenter-validation]
 
-The task indices are start, start + stride, ... (N of them); ``--shard i/n`` keeps every n-th
+The task indices are start, start + stride, ... (N of them), counted within the tasks on
+``--floor-plans`` when given (:mod:`task_filter`); ``--shard i/n`` keeps every n-th
 of them from the i-th (:mod:`shards`), for running one evaluation as n jobs of a scheduler;
 ``--resume`` leaves out those already in ``DIR/results.jsonl``. ``--workers W`` starts W worker
 processes (:mod:`worker`), each with its own graph, ROS_DOMAIN_ID (consecutive ones) and run
@@ -23,6 +25,7 @@ import queue
 import subprocess
 import time
 from collections import Counter
+from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
@@ -49,6 +52,7 @@ from amslam_bringup.results import (
 )
 from amslam_bringup.runtime import Shutdown, install_signal_handlers, log, make_run_dir
 from amslam_bringup.shards import Shard, eval_indices, parse_shard, shard_of
+from amslam_bringup.task_filter import floor_plan_filter, floor_plan_tasks
 from amslam_bringup.variants import Variant
 from amslam_bringup.workers import (
     PIN_CHOICES,
@@ -76,6 +80,11 @@ def add_eval_parser(sub: Any, common: Any) -> None:
                              'a stride spreads a sample over all of them)')
     parser.add_argument('--out', type=Path, required=True,
                         help='results folder: results.jsonl (one line per episode), summary.json')
+    parser.add_argument('--floor-plans', default='', metavar='NAMES',
+                        help="only the split's tasks on these floor plans (comma-separated; "
+                             "'segmenter-validation' = the alfred_train floor plans the learned "
+                             'models held out, where agent settings are chosen); --start, '
+                             '--stride and --episodes then count within them')
     parser.add_argument('--resume', action='store_true',
                         help='continue the results in --out: run only the episodes not there')
     parser.add_argument('--workers', type=int, default=1,
@@ -93,10 +102,14 @@ def add_eval_parser(sub: Any, common: Any) -> None:
 
 
 def select_indices(start: int, episodes: int, stride: int, shard: Shard,
-                   done: set[int]) -> list[int]:
+                   done: set[int], candidates: Sequence[int] | None = None) -> list[int]:
     """The shard's part of the selected indices, less those done (sharding comes first, so a
-    resumed shard is still the same shard)."""
-    return [i for i in shard_of(eval_indices(start, episodes, stride), shard) if i not in done]
+    resumed shard is still the same shard). With ``candidates`` (``--floor-plans``), start,
+    stride and episodes count positions in that list, past its end nothing."""
+    positions = eval_indices(start, episodes, stride)
+    chosen = positions if candidates is None else [
+        candidates[p] for p in positions if p < len(candidates)]
+    return [i for i in shard_of(chosen, shard) if i not in done]
 
 
 def _prepare(args: argparse.Namespace, chosen: Variant) -> tuple[Results, list[int]]:
@@ -120,7 +133,10 @@ def _prepare(args: argparse.Namespace, chosen: Variant) -> tuple[Results, list[i
             log(f'{len(results.broken)} broken line(s) of {results_path} moved to {moved} '
                 f'({results.describe_broken()}); those episodes run again')
         done = done_indices(results.rows, args.split, args.seed)
-    return results, select_indices(args.start, args.episodes, args.stride, shard, done)
+    floor_plans = floor_plan_filter(getattr(args, 'floor_plans', ''))
+    candidates = floor_plan_tasks(args.split, floor_plans) if floor_plans else None
+    return results, select_indices(args.start, args.episodes, args.stride, shard, done,
+                                   candidates)
 
 
 def run_eval_command(args: argparse.Namespace) -> int:
@@ -311,6 +327,7 @@ class Evaluation:
     def _run_info(self, wall_s: float | None) -> dict[str, Any]:
         info: dict[str, Any] = {
             'workers': len(self.workers), 'shard': self.args.shard,
+            'floor_plans': getattr(self.args, 'floor_plans', ''),
             'episodes_selected': len(self.indices), 'episodes_run': self.ran,
             'episode_limit_s': self.args.episode_limit,
             'domain_ids': {w.run_dir.name: w.domain_id for w in self.workers.values()},

@@ -64,6 +64,7 @@ from amslam_interaction.interaction_policy import (
 )
 from amslam_interaction.learned_masks import MIN_CONFIDENCE, QUERY_THRESHOLD, LearnedMaskSource
 from amslam_interaction.subgoal_source import Subgoal
+from amslam_mapping.segmenter.data import floor_plan_filter
 from amslam_sim.alfred import replica as alfred_replica
 from amslam_sim.alfred.replay import select
 from amslam_sim.benchmark.registry import SubgoalSpec, TaskSpec
@@ -382,20 +383,6 @@ def table_markdown(summary: dict[str, Any]) -> str:
         lines.append(f'| {POLICY_NAMES.get(name, name)} | ' + ' | '.join(
             '-' if table[c]['sr'] is None else f"{table[c]['sr']:.1f}" for c in cols) + ' |')
     return '\n'.join(lines) + '\n'
-
-
-def floor_plan_filter(text: str) -> frozenset[str]:
-    """``--floor-plans``: names, or ``segmenter-validation`` for the floor plans the segmenter
-    was not trained on (:data:`amslam_mapping.segmenter.data.VALIDATION_FLOOR_PLANS`)."""
-    names: set[str] = set()
-    for item in (t.strip() for t in text.split(',')):
-        if item == 'segmenter-validation':
-            from amslam_mapping.segmenter.data import VALIDATION_FLOOR_PLANS
-
-            names.update(VALIDATION_FLOOR_PLANS)
-        elif item:
-            names.add(item)
-    return frozenset(names)
 
 
 def run(split: str, names: list[str], checkpoint: str = '', mask_checkpoint: str = '',

@@ -39,6 +39,22 @@ VALIDATION_FLOOR_PLANS: frozenset[str] = frozenset({
 
 SUBSETS = ('train', 'validation', 'all')
 
+SEGMENTER_VALIDATION = 'segmenter-validation'
+
+
+def floor_plan_filter(text: str) -> frozenset[str]:
+    """``--floor-plans``: comma-separated names, ``segmenter-validation`` standing for
+    :data:`VALIDATION_FLOOR_PLANS` (the train floor plans the learned models were not trained on,
+    where their settings are chosen); empty = no filter."""
+    names: set[str] = set()
+    for item in (t.strip() for t in text.split(',')):
+        if item == SEGMENTER_VALIDATION:
+            names.update(VALIDATION_FLOOR_PLANS)
+        elif item:
+            names.add(item)
+    return frozenset(names)
+
+
 
 @dataclass
 class Frames:
