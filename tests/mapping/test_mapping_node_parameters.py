@@ -15,8 +15,8 @@ pytestmark = pytest.mark.graph
 
 @pytest.mark.parametrize(('override', 'expected'), [
     ('local_predictr:=neural', "mapping_node has no parameter 'local_predictr' (its parameters: "
-                               'detector, detector_checkpoint, local_predictor, '
-                               'local_predictor_checkpoint,'),
+                               'detector, detector_checkpoint, detector_sighting_query, '
+                               'local_predictor, local_predictor_checkpoint,'),
     ('local_predictor:=bogus', "parameter 'local_predictor' is 'bogus', not one of: neural, "
                                'oracle'),
 ])

@@ -50,6 +50,7 @@ from amslam_mapping.map_messages import (
     semantic_map_to_msg,
     store_to_msg,
 )
+from amslam_mapping.neural_slam import MapAgreement
 from amslam_mapping.observations import CameraFrame
 from amslam_mapping.occupancy import observed_cells, occupancy_grid
 from amslam_mapping.pipeline import MappingPipeline
@@ -82,8 +83,19 @@ class MappingParameters:
                           choices=DETECTORS.names)
     detector_checkpoint: str = param(
         '', "the learned detector's checkpoint file ('': the shipped one)")
+    detector_sighting_query: float = param(
+        0.0, 'learned detector: also a type-query sighting of each small type whose segmenter '
+        'probability reaches this (uncalibrated; stands in for a type until an instance of it '
+        'reaches small_object_tau; 0: instances only)', low=0.0, high=1.0)
     small_object_tau: float = param(0.8, 'confidence a small-object mask needs to be stored',
                                     low=0.0, high=1.0)
+    map_agreement_navigable: float = param(
+        0.0, 'the agreement rule (amslam_mapping.neural_slam): a cell keeps its max-pooled '
+        'navigable confidence only where the mean of the patches that covered it reaches this, '
+        "else it takes that mean (0: the paper's max-pooling)", low=0.0, high=1.0)
+    map_agreement_objects: float = param(
+        0.0, 'the agreement rule for the 20 large-type channels (0: max-pooling)',
+        low=0.0, high=1.0)
     oracle_fill_blind_rows: int = param(
         1, 'ORACLE predictor: rows right ahead of the agent, below the view at the zigzag\'s '
         'horizons, that take the navigability of the row beyond where nothing was seen (0: '
@@ -103,8 +115,10 @@ class MappingNode(Node):
         self.predictor = LOCAL_PREDICTORS.create(self.params.local_predictor, self.params)
         self.detector = DETECTORS.create(self.params.detector, self.params)
         self.ground_truth = self.predictor.needs_ground_truth or self.detector.needs_ground_truth
+        agreement = MapAgreement(self.params.map_agreement_navigable,
+                                 self.params.map_agreement_objects)
         self.pipeline = MappingPipeline(self.predictor, self.detector,
-                                        tau=self.params.small_object_tau)
+                                        tau=self.params.small_object_tau, agreement=agreement)
         streams = RGB_STREAMS + (GROUND_TRUTH_STREAMS if self.ground_truth else ())
         self.sync = FrameSync(streams, needs_tables=self.ground_truth)
         self._warned: set[str] = set()
@@ -116,7 +130,8 @@ class MappingNode(Node):
             f'mapping_node ready: local_predictor={self.params.local_predictor} '
             f'({LOCAL_PREDICTORS.note(self.params.local_predictor)}), detector='
             f'{self.params.detector} ({DETECTORS.note(self.params.detector)}), '
-            f'tau={self.params.small_object_tau}')
+            f'tau={self.params.small_object_tau}'
+            + (f', map agreement {agreement}' if agreement.active else ''))
 
     def _on_params(self, params: MappingParameters) -> None:
         self.params = params

@@ -33,12 +33,16 @@ class Detection:
         mask: ``bool [H, W]`` instance mask.
         confidence: score in [0, 1].
         object_id: instance id string when known (oracles), else None.
+        query: True for a type query's region (:meth:`~amslam_mapping.segmenter.inference.
+            FrameAnalysis.sightings`): where the segmenter's probability of the type stands
+            out, not an instance; its score is NOT calibrated like the instances'.
     """
 
     object_type: str
     mask: np.ndarray
     confidence: float
     object_id: str | None = None
+    query: bool = False
 
     @property
     def area(self) -> int:

@@ -24,7 +24,7 @@ from .detector import Detector
 from .explored_area import ExploredArea
 from .frame_grouping import PoseFrameGrouper
 from .local_predictor import LocalPredictor
-from .neural_slam import SemanticMap
+from .neural_slam import MAX_POOLING, MapAgreement, SemanticMap
 from .observations import CameraFrame, Detection
 from .small_objects import DEFAULT_TAU, SmallObjectStore
 
@@ -38,15 +38,16 @@ class MappingPipeline:
         start_world_pose: the episode start in the world frame, needed to pass world poses.
         tau: confidence threshold of the observation store.
         backend: ``'integer'`` or ``'stn'`` aggregation.
+        agreement: the semantic map's agreement rule (default: the paper's max-pooling alone).
     """
 
     def __init__(self, predictor: LocalPredictor, detector: Detector | None = None,
                  start_world_pose: WorldPose | None = None, tau: float = DEFAULT_TAU,
-                 backend: str = 'integer') -> None:
+                 backend: str = 'integer', agreement: MapAgreement = MAX_POOLING) -> None:
         self.predictor = predictor
         self.detector = detector
         self.start_world_pose = start_world_pose
-        self.semantic_map = SemanticMap(backend=backend)
+        self.semantic_map = SemanticMap(backend=backend, agreement=agreement)
         self.explored = ExploredArea(backend=backend)
         self.store = SmallObjectStore(tau)
         self.grouper = PoseFrameGrouper()

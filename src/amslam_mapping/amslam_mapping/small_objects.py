@@ -4,6 +4,11 @@ For a small class the paper does not estimate a 3D location: its waypoint is the
 ``(x, y, r, h)`` of the exploration step whose instance mask for that class, among the masks of
 confidence ``>= tau``, had the largest area. The store keeps exactly that per class (it records
 large classes too, for the "no object-map waypoints" ablation).
+
+A learned detector may also give type-query regions (``Detection.query``: where the
+segmenter's probability of a type stands out, with an uncalibrated score). They are kept apart,
+by area alone, and stand in for a type only while no instance of it reached ``tau`` (not in the
+paper: its Mask R-CNN finds the small objects as instances).
 """
 
 from __future__ import annotations
@@ -56,10 +61,12 @@ class SmallObjectStore:
     def __init__(self, tau: float = DEFAULT_TAU) -> None:
         self.tau = tau
         self._best: dict[str, ObjectObservation] = {}
+        self._queried: dict[str, ObjectObservation] = {}
 
     def reset(self) -> None:
         """Forget everything (new episode)."""
         self._best.clear()
+        self._queried.clear()
 
     def observe(self, map_pose: MapPose | Sequence[int], horizon_deg: int,
                 detections: Iterable[Detection], world_pose: WorldPose | None = None,
@@ -68,15 +75,17 @@ class SmallObjectStore:
         pose = MapPose(*(int(v) for v in map_pose))
         improved: list[str] = []
         for det in detections:
-            if det.confidence < self.tau:
+            query = getattr(det, 'query', False)
+            if det.confidence < self.tau and not query:
                 continue
             area = det.area
             if area == 0:
                 continue
-            current = self._best.get(det.object_type)
+            kept = self._queried if query else self._best
+            current = kept.get(det.object_type)
             if current is not None and area <= current.area:
                 continue
-            self._best[det.object_type] = ObjectObservation(
+            kept[det.object_type] = ObjectObservation(
                 det.object_type, pose, int(horizon_deg), area, float(det.confidence),
                 world_pose, step, det.object_id)
             if det.object_type not in improved:
@@ -84,9 +93,11 @@ class SmallObjectStore:
         return improved
 
     def best(self, object_type: str) -> ObjectObservation | None:
-        """Best sighting of ``object_type`` (None if never seen with confidence ``>= tau``)."""
+        """Best sighting of ``object_type`` (None if never seen with confidence ``>= tau``,
+        nor by a type query)."""
         if not is_large(object_type):
-            return self._best.get(object_type)
+            found = self._best.get(object_type)
+            return found if found is not None else self._queried.get(object_type)
         target = map_type(object_type)
         matches = [o for t, o in self._best.items() if map_type(t) == target]
         if not matches:
@@ -95,12 +106,15 @@ class SmallObjectStore:
         return max(matches, key=lambda o: o.area)
 
     def observations(self) -> list[ObjectObservation]:
-        """The best sighting of every detected type, in first-seen order."""
-        return list(self._best.values())
+        """The best sighting of every detected type, in first-seen order (the instances', then
+        the type queries' of types no instance stands for)."""
+        return [*self._best.values(),
+                *(o for t, o in self._queried.items() if t not in self._best)]
 
     def restore(self, observations: Iterable[ObjectObservation]) -> None:
         """Replace the contents by ``observations`` (one per type, e.g. from a message)."""
         self._best = {}
+        self._queried = {}
         for obs in observations:
             if obs.object_type in self._best:
                 raise ValueError(f'two sightings of {obs.object_type}')
@@ -108,10 +122,10 @@ class SmallObjectStore:
 
     def seen_types(self) -> list[str]:
         """Types with at least one recorded sighting, in first-seen order."""
-        return list(self._best)
+        return [o.object_type for o in self.observations()]
 
     def __contains__(self, object_type: str) -> bool:
         return self.best(object_type) is not None
 
     def __len__(self) -> int:
-        return len(self._best)
+        return len(self.observations())

@@ -11,6 +11,7 @@ the frame's size (nearest neighbour). Nothing but the RGB image is read.
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -20,7 +21,7 @@ import numpy as np
 import torch
 
 from ..observations import Detection
-from .classes import CLASS_NAMES, INSTANCE_CLASSES, SMALL_CLASSES
+from .classes import CLASS_NAMES, INSTANCE_CLASSES, N_CLASSES, SMALL_CLASSES
 from .model import SegmenterConfig, SegmenterNet
 from .postprocess import (
     FEATURES,
@@ -63,6 +64,10 @@ def load_network(path: Path) -> tuple[SegmenterNet, dict[str, Any]]:
     return net, payload
 
 
+_INSTANCE_CLASS = np.zeros(N_CLASSES, dtype=bool)
+_INSTANCE_CLASS[list(INSTANCE_CLASSES)] = True
+
+
 @dataclass
 class FrameMaps:
     """The network's output for a batch, at the model's resolution ``S``.
@@ -99,6 +104,8 @@ class FrameAnalysis:
     min_area: int = 2
     logits: Any = None
     """``torch.Tensor [S, S, C]`` the type logits the softmax is taken from when needed."""
+    classes: np.ndarray | None = None
+    """``int [S, S]`` the arg-max class of each pixel (for :meth:`sightings`)."""
 
     def _probabilities(self) -> np.ndarray | None:
         if self.probabilities is None and self.logits is not None:
@@ -137,6 +144,45 @@ class FrameAnalysis:
             mask = big == k
             if mask.any():
                 out.append(Detection(name, mask, float(mass[k] / area[k])))
+        return out
+
+
+    def sightings(self, class_indices: Sequence[int], threshold: float,
+                  min_pixels: int) -> list[Detection]:
+        """One type-query region per class of ``class_indices`` whose probability reaches
+        ``threshold`` on at least ``min_pixels`` pixels (at the model's resolution), among the
+        pixels whose arg-max is an object class (a small object hides among look-alike object
+        types, not in the floor; and those pixels are a fifth of a frame, which keeps this
+        cheap enough for every frame): a detection (``query=True``) with the region's mask at
+        the frame's size and its mean probability as the score (uncalibrated). For the
+        small-object store, which needs a sighting of each type the arg-max instances miss."""
+        if self.probabilities is None and self.logits is None:
+            raise ValueError('this analysis kept no probabilities (analyse(rgb, True))')
+        if self.classes is None:
+            raise ValueError('sightings need the arg-max class map of the analysis')
+        indices = [int(k) for k in class_indices]
+        where = _INSTANCE_CLASS[self.classes]
+        if not indices or not where.any():
+            return []
+        if self.probabilities is not None:
+            prob = self.probabilities[where]
+        else:
+            with torch.inference_mode():
+                rows = self.logits[torch.from_numpy(where)].float()
+                prob = torch.softmax(rows, dim=-1).cpu().numpy()
+        passed = prob >= threshold
+        counts = passed.sum(axis=0)
+        height, width = self.frame_shape
+        out = []
+        for k in indices:
+            if counts[k] < max(min_pixels, 1):
+                continue
+            region = np.zeros(where.shape, dtype=np.int32)
+            region[where] = passed[:, k]
+            mask = resize_labels(region, height, width) > 0
+            if mask.any():
+                out.append(Detection(CLASS_NAMES[k], mask, float(prob[passed[:, k], k].mean()),
+                                     query=True))
         return out
 
 
@@ -233,4 +279,4 @@ class Segmenter:
                 if mask.any():
                     out.append(Detection(CLASS_NAMES[inst.class_index], mask, float(c)))
         logits = None if maps.type_logits is None else maps.type_logits[0]
-        return FrameAnalysis(out, None, (height, width), self.min_area, logits)
+        return FrameAnalysis(out, None, (height, width), self.min_area, logits, maps.classes[0])
