@@ -61,6 +61,11 @@ def test_a_query_sighting_stands_in_until_a_confident_instance_comes() -> None:
     assert store.seen_types() == ['Mug'] and len(store) == 1
     store.observe((1, 1, 0), 0, [Detection('Apple', _mask(9), 0.2, query=True)])
     assert [o.object_type for o in store.observations()] == ['Mug', 'Apple']
+    # a large type: the query sighting is the fallback when no instance reached tau
+    store.observe((2, 2, 0), 0, [Detection('SinkBasin', _mask(40), 0.3, query=True)])
+    assert store.best('Sink').map_pose == (2, 2, 0)           # type: ignore[union-attr]
+    store.observe((3, 3, 0), 0, [Detection('SinkBasin', _mask(10), 0.85)])
+    assert store.best('Sink').map_pose == (3, 3, 0)           # type: ignore[union-attr]
     store.reset()
     assert store.best('Mug') is None and len(store) == 0
 

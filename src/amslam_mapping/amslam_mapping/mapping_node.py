@@ -84,7 +84,7 @@ class MappingParameters:
     detector_checkpoint: str = param(
         '', "the learned detector's checkpoint file ('': the shipped one)")
     detector_sighting_query: float = param(
-        0.0, 'learned detector: also a type-query sighting of each small type whose segmenter '
+        0.0, 'learned detector: also a type-query sighting of each object type whose segmenter '
         'probability reaches this (uncalibrated; stands in for a type until an instance of it '
         'reaches small_object_tau; 0: instances only)', low=0.0, high=1.0)
     small_object_tau: float = param(0.8, 'confidence a small-object mask needs to be stored',

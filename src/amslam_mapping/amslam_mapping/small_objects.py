@@ -99,7 +99,8 @@ class SmallObjectStore:
             found = self._best.get(object_type)
             return found if found is not None else self._queried.get(object_type)
         target = map_type(object_type)
-        matches = [o for t, o in self._best.items() if map_type(t) == target]
+        matches = [o for t, o in self._best.items() if map_type(t) == target] or [
+            o for t, o in self._queried.items() if map_type(t) == target]
         if not matches:
             return None
         # Largest area; among equals the earliest-inserted (stable max).

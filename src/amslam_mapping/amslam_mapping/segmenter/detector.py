@@ -7,7 +7,7 @@ from typing import Any
 
 from ..detector import Detector
 from ..observations import CameraFrame, Detection
-from .classes import SMALL_CLASSES
+from .classes import INSTANCE_CLASSES
 from .inference import Segmenter
 
 SIGHTING_MIN_PIXELS = 4
@@ -19,9 +19,10 @@ class LearnedDetector(Detector):
     depth, no instance ids and no instance table).
 
     With ``sighting_query > 0`` each frame also gives a type-query region
-    (:meth:`~.inference.FrameAnalysis.sightings`, ``query=True``) for every small type whose
+    (:meth:`~.inference.FrameAnalysis.sightings`, ``query=True``) for every object type whose
     probability reaches it: the store's sighting of a type the arg-max instances miss (their
-    votes split between look-alike types, or no instance reaches the store's tau).
+    votes split between look-alike types, or no instance reaches the store's tau). For a
+    large type it is the planner's fallback when the map has no sign of it.
     """
 
     needs_ground_truth = False
@@ -33,7 +34,7 @@ class LearnedDetector(Detector):
         self.segmenter = segmenter
         self.sighting_query = sighting_query
         self.sighting_min_pixels = sighting_min_pixels
-        self._small = sorted(SMALL_CLASSES)
+        self._classes = sorted(INSTANCE_CLASSES)
 
     def detect(self, frame: CameraFrame) -> list[Detection]:
         if frame.rgb is None:
@@ -42,7 +43,8 @@ class LearnedDetector(Detector):
             return self.segmenter.detect(frame.rgb)
         analysis = self.segmenter.analyse(frame.rgb)
         return [*analysis.detections,
-                *analysis.sightings(self._small, self.sighting_query, self.sighting_min_pixels)]
+                *analysis.sightings(self._classes, self.sighting_query,
+                                    self.sighting_min_pixels)]
 
 
 def from_parameters(settings: Any) -> Detector:
