@@ -74,6 +74,11 @@ class FakeRobot(Robot):
         else:
             assert mask is not None and mask.dtype == bool and mask.any()
             ok = self.interact(action, self.masks_of.get('last', ''), s.horizon, self)
+            if ok and action == 'PickupObject':   # hands, as the simulator keeps them
+                kind = self.masks_of.get('last', '') or 'Object'
+                s = replace(s, held_type=kind.split('|')[0], held_id=kind)
+            elif ok and action == 'PutObject':
+                s = replace(s, held_type='', held_id='')
         s = replace(s, step_count=s.step_count + 1,
                     failure_count=s.failure_count + (0 if ok else 1))
         s = replace(s, episode_done=s.step_count >= 1000 or s.failure_count >= 10)
@@ -358,7 +363,8 @@ def test_only_the_first_interaction_after_a_navigation_opens_what_it_went_for() 
     """Goto (for the Microwave the apple is in), Slice the apple, Put the knife on the counter
     right there: the Put must not open the microwave again."""
     route = ExpertOutcome(True, 'ok', (), 0.0, 0.0, 0, 30)
-    robot = FakeRobot(expert=route)
+    robot = FakeRobot(expert=route, s=RobotState(0.0, 0.0, 0, 30, held_type='Knife',
+                                                   held_id='Knife|3'))
     masks = PositionMasks(robot, lambda t, r: True)
     goto = Subgoal(0, 'GotoLocation', 'Apple', 'Microwave', object_ids=('Microwave|1',))
     cut = Subgoal(1, 'SliceObject', 'Apple', 'Microwave', object_ids=('Apple|2', 'Knife|3'))
@@ -368,6 +374,35 @@ def test_only_the_first_interaction_after_a_navigation_opens_what_it_went_for() 
                             ExecutionConfig(navigation='expert')).run([goto, cut, put])
     assert robot.actions == ['OpenObject', 'SliceObject', 'CloseObject', 'PutObject']
     assert result.subgoals_completed == 3
+
+
+def test_empty_hands_try_no_put_and_no_slice() -> None:
+    """A pickup that failed leaves the hands empty: the Put and the Slice after it are not
+    tried (each try would be a failed action of the episode's 10); with the switch off they
+    are, and fail."""
+    route = ExpertOutcome(True, 'ok', (), 0.0, 0.0, 0, 30)
+    pick = Subgoal(1, 'PickupObject', 'Apple', object_ids=('Apple|2',))
+    put = Subgoal(2, 'PutObject', 'Apple', receptacle='CounterTop',
+                  object_ids=('Apple|2', 'CounterTop|4'))
+    cut = Subgoal(3, 'SliceObject', 'Bread', object_ids=('Bread|5', 'Knife|3'))
+    for skip in (True, False):
+        robot = FakeRobot(expert=route, interact=lambda a, k, h, r: a != 'PickupObject' and (
+            a not in ('PutObject', 'SliceObject') or bool(r.s.held_id)))   # as the simulator
+        masks = PositionMasks(robot, lambda t, r: True)
+        result = ExecutionPhase(robot, masks, OracleInteractionPolicy(), ExecutionConfig(
+            navigation='expert', skip_empty_handed=skip)).run([GOTO_APPLE, pick, put, cut])
+        tried = [a for a in robot.actions if a in ('PutObject', 'SliceObject')]
+        assert result.subgoals_completed == 1
+        if skip:
+            assert tried == [] and robot.s.failure_count == 1      # the pickup's
+            assert any('not tried: holding nothing' in line for line in result.log)
+        else:
+            assert tried == ['PutObject', 'SliceObject'] and robot.s.failure_count == 3
+    held = FakeRobot(expert=route)
+    masks = PositionMasks(held, lambda t, r: True)
+    result = ExecutionPhase(held, masks, OracleInteractionPolicy(), ExecutionConfig(
+        navigation='expert')).run([GOTO_APPLE, pick, put])
+    assert result.subgoals_completed == 3 and held.actions[-1] == 'PutObject'
 
 
 def test_random_draws_differ_between_subgoals_and_episodes() -> None:

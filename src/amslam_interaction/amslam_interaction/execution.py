@@ -48,6 +48,11 @@ For every subgoal in order:
   Knife was read, a ButterKnife lies there); with ``navigation='planner'``, a reading not in
   view is navigated to when the map has a sign of it. The interaction then runs on that reading
   (at most ``max_reading_revisits`` readings per subgoal).
+- **Empty hands** (``skip_empty_handed``): a PutObject or SliceObject while the agent holds
+  nothing cannot succeed, and each try would be a failed action of the episode's 10 (the
+  backtracking tries three horizons): it is not executed, the step counts as failed. "Holding
+  nothing" is the agent's own record (no pickup succeeded since the last put; the agent state's
+  held id says the same), not ground truth about the scene.
 - **One name for one object**: when the phase takes another reading of a navigation's target
   (by the map, or by a revisit), the later subgoals that named the first reading's type name
   the chosen one instead (their targets, receptacles and readings): the same object is carried
@@ -90,6 +95,8 @@ from .subgoal_source import Subgoal
 
 HORIZON_UNKNOWN = -1000
 BAD_MASK = 'bad interact mask'
+NEEDS_HELD_OBJECT = frozenset({'PutObject', 'SliceObject'})
+"""Actions that cannot succeed with empty hands (``skip_empty_handed``)."""
 """How the simulator's message of an action refused for its mask begins."""
 NAVIGATIONS = ('planner', 'expert')
 HORIZON_STRATEGIES = ('search', 'random')
@@ -218,6 +225,7 @@ class ExecutionConfig:
     approach_moves: int = 8
     expert_renavigation: bool = True
     max_policy_steps: int = 12
+    skip_empty_handed: bool = True
 
     def __post_init__(self) -> None:
         if self.navigation not in NAVIGATIONS:
@@ -736,6 +744,11 @@ class ExecutionPhase:
     def _try_step(self, st: InteractionStep, ctx: InteractionContext, horizon: int) -> bool:
         """Execute ``st`` with its type's mask; refused for the mask, with another instance's
         (``instance_retries``), then closer to the first refused one (``approach_moves``)."""
+        if self.config.skip_empty_handed and st.action in NEEDS_HELD_OBJECT:
+            state = self.robot.state()
+            if not state.held_id and not state.held_type:
+                self._note(f'h {horizon}: {st} not tried: holding nothing (it cannot succeed)')
+                return False
         prefer = st.object_id or (ctx.held_id if st.reacquire else '')
         tried: list[str] = []
         refused: Detection | None = None

@@ -158,6 +158,9 @@ class ExecutionParameters:
     approach_moves: int = param(
         8, 'planner navigation: moves towards an instance refused for its mask (out of reach) '
         'before its action is tried again, once per interaction subgoal (0: no approach)', low=0)
+    skip_empty_handed: bool = param(
+        True, 'a PutObject or SliceObject while the agent holds nothing is not tried (it cannot '
+        'succeed, and each try would be a failed action)')
     service_timeout_s: float = param(10.0, 'seconds each service call may take', low=0.1)
     state_wait_s: float = param(5.0, 'seconds a run waits for the first agent state', low=0.0)
 
@@ -299,7 +302,7 @@ class ExecutionNode(Node):
             seed=p.seed, max_steps=p.max_steps, max_failures=p.max_failures,
             use_parser_alternatives=p.use_parser_alternatives,
             revisit_readings=p.revisit_readings, instance_retries=p.instance_retries,
-            approach_moves=p.approach_moves,
+            approach_moves=p.approach_moves, skip_empty_handed=p.skip_empty_handed,
             expert_renavigation=p.expert_renavigation)
         self.state_wait_s = p.state_wait_s
         self._cv = threading.Condition()
