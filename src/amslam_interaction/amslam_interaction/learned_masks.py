@@ -146,9 +146,6 @@ class LearnedMaskSource(MaskSource):
         self.min_confidence = min_confidence
         self.zoom = zoom
         self.query_threshold = query_threshold
-        # with the type query on, detect() gives the masks the interaction would take, so the
-        # horizon search takes them all; else the paper's > 0.8 applies
-        self.search_confidence = 0.0 if query_threshold > 0.0 else MASK_CONFIDENCE
         self._stamp: int | None = None
         self._detections: list[Detection] = []
         self._analysis: Any = None
@@ -223,6 +220,12 @@ class LearnedMaskSource(MaskSource):
                 replace(d, object_id=f'segment:{self._stamp}:q:{object_type}:{k}')
                 for k, d in enumerate(found)]
         return self._queried[object_type]
+
+    @property
+    def search_confidence(self) -> float:
+        """With the type query on, :meth:`detect` gives the masks the interaction would take,
+        so the horizon search takes them all (0); else the paper's > 0.8 applies."""
+        return 0.0 if self.query_threshold > 0.0 else MASK_CONFIDENCE
 
     def detect(self, object_types: Iterable[str]) -> list[Detection]:
         """For the horizon search. Without the type query: every detection of the types (the
