@@ -164,28 +164,3 @@ def test_the_subgoal_eval_chooses_on_the_segmenter_held_out_floor_plans() -> Non
         & set(VALIDATION_FLOOR_PLANS)
     assert MaskSettings().query == ExecutionParameters().mask_query
     assert MaskSettings().min_confidence == ExecutionParameters().mask_min_confidence
-
-
-def test_the_horizon_search_scores_the_mask_the_interaction_would_take() -> None:
-    """With the query on, detect gives per type the mask :meth:`mask` would give (an instance
-    of mask_min_confidence, else the query's component), and the search takes them whatever
-    their score: a small type's calibrated confidence rarely passes the paper's > 0.8, and h*
-    was the default horizon almost always."""
-    from amslam_planning.horizon_search import MASK_CONFIDENCE, HorizonSearch
-
-    frame = (1, np.zeros((20, 20, 3), np.uint8))
-    cup = np.zeros((20, 20), dtype=bool)
-    cup[4:10, 4:10] = True
-    analyser = FakeAnalyser([Detection('Cup', cup, 0.5)], split_votes())
-    source = LearnedMaskSource(lambda: frame, lambda rgb: [], analyse=analyser,
-                               query_threshold=0.25)
-    found = source.detect(['Mug', 'Cup', 'Apple'])
-    assert [(d.object_type, round(d.confidence, 2)) for d in found] == [
-        ('Mug', 0.30), ('Cup', 0.5)]
-    assert source.search_confidence == 0.0
-    search = HorizonSearch('Mug', 30, min_confidence=source.search_confidence)
-    search.observe(found)
-    assert search.scores['Mug'][30] > 0
-    plain = LearnedMaskSource(lambda: frame, lambda rgb: [Detection('Cup', cup, 0.5)])
-    assert plain.search_confidence == MASK_CONFIDENCE
-    assert [d.object_type for d in plain.detect(['Mug', 'Cup'])] == ['Cup']

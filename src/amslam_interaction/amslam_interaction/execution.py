@@ -504,8 +504,7 @@ class ExecutionPhase:
             self._note(f'random horizon {h} (no search, no backtracking)')
             return h
         fallback = (sg.container,) if sg.container else ()
-        search = HorizonSearch(sg.target, self.robot.state().horizon, fallback_types=fallback,
-                               min_confidence=self.masks.search_confidence)
+        search = HorizonSearch(sg.target, self.robot.state().horizon, fallback_types=fallback)
         types = (sg.target, *fallback)
         search.observe(self.masks.detect(types))
         while (action := search.next_action()) is not None:

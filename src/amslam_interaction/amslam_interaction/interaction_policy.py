@@ -28,7 +28,6 @@ import numpy as np
 
 from amslam_common.objects import KINDS
 from amslam_mapping.observations import Detection
-from amslam_planning.horizon_search import MASK_CONFIDENCE
 
 from .subgoal_source import Subgoal
 
@@ -258,9 +257,6 @@ class MaskSource(ABC):
     """Masks of object types in the current view (a detector, or the simulator's oracle)."""
 
     name: str = ''
-    search_confidence: float = MASK_CONFIDENCE
-    """The confidence a mask of :meth:`detect` needs to count in the horizon search (the
-    paper's > 0.8)."""
 
     def __init__(self) -> None:
         self.last_message = ''

@@ -32,7 +32,7 @@ from typing import Any
 import numpy as np
 
 from amslam_mapping.observations import Detection
-from amslam_planning.horizon_search import MASK_CONFIDENCE, matches_target
+from amslam_planning.horizon_search import matches_target
 
 from .interaction_policy import MaskSource
 
@@ -221,32 +221,11 @@ class LearnedMaskSource(MaskSource):
                 for k, d in enumerate(found)]
         return self._queried[object_type]
 
-    @property
-    def search_confidence(self) -> float:
-        """With the type query on, :meth:`detect` gives the masks the interaction would take,
-        so the horizon search takes them all (0); else the paper's > 0.8 applies."""
-        return 0.0 if self.query_threshold > 0.0 else MASK_CONFIDENCE
-
     def detect(self, object_types: Iterable[str]) -> list[Detection]:
-        """For the horizon search. Without the type query: every detection of the types (the
-        search scores the largest of confidence > 0.8). With it: per type the mask
-        :meth:`mask` would give now (an instance of ``min_confidence``, else the query's best
-        component), so that h* is where the interaction will find its mask; a calibrated
-        confidence > 0.8 is rare for a small type, and the search then fell back on its
-        default horizon almost always."""
+        """Every detection of the types (the horizon search scores the largest confident one)."""
         detections = self._current() or []
         types = list(object_types)
-        if self.query_threshold <= 0.0:
-            return [d for d in detections
-                    if any(matches_target(d.object_type, t) for t in types)]
-        out = []
-        for t in types:
-            det = pick_instance(detections, t, self.min_confidence)
-            if det is None:
-                det = pick_instance(self._query(t), t, self.query_threshold)
-            if det is not None:
-                out.append(det)
-        return out
+        return [d for d in detections if any(matches_target(d.object_type, t) for t in types)]
 
 
 def from_wiring(wiring: Any) -> MaskSource:
