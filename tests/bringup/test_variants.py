@@ -65,3 +65,18 @@ def test_the_learned_perception_multimodal_row_differs_from_learned_perception_b
     assert {n: {k: v for k, v in o.items() if k != 'policy'} for n, o in row.overrides.items()} \
         == {n: {k: v for k, v in o.items() if k != 'policy'} for n, o in base.overrides.items()}
     assert {k for k, v in row.parts.items() if v.startswith('oracle')} == set()
+
+
+def test_learned_perception_takes_the_sightings_and_the_agreement_rule() -> None:
+    """The settings chosen on the held-out train floor plans (docs/neural_slam.md); the node
+    defaults stay the paper's (no sightings, max-pooling) for every other variant."""
+    from amslam_mapping.mapping_node import MappingParameters
+
+    mapping = variant('learned-perception', 'parser').overrides['mapping_node']
+    assert mapping['detector_sighting_query'] > 0
+    assert mapping['map_agreement_navigable'] > 0 and mapping['map_agreement_objects'] > 0
+    defaults = MappingParameters()
+    assert defaults.detector_sighting_query == 0.0
+    assert defaults.map_agreement_navigable == defaults.map_agreement_objects == 0.0
+    assert 'detector_sighting_query' not in variant('oracle-random-explore').overrides.get(
+        'mapping_node', {})

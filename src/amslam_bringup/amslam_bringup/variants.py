@@ -11,6 +11,7 @@ from dataclasses import dataclass, field
 from typing import Any
 
 from amslam_bringup.graph import Overrides
+from amslam_mapping.neural_slam import MapAgreement
 
 
 @dataclass(frozen=True)
@@ -128,6 +129,11 @@ _LEARNED_EXPLORE = (
                      _MULTIMODAL + ' + semantic search', policy='multimodal-search'),
 )
 
+LEARNED_SIGHTING_QUERY = 0.25
+"""learned-perception's ``mapping_node.detector_sighting_query`` (docs/segmenter.md)."""
+LEARNED_MAP_AGREEMENT = MapAgreement(navigable=0.5, objects=0.2)
+"""learned-perception's agreement rule for the learned patches (docs/neural_slam.md)."""
+
 # Learned perception: the segmenter (detector, interaction masks) and the Neural SLAM local-map
 # CNN from RGB alone; the simulator publishes no ground truth and no oracle service is called.
 _LEARNED_PERCEPTION = Variant(
@@ -136,10 +142,17 @@ _LEARNED_PERCEPTION = Variant(
     'planner, the rule interaction decomposition with learned masks; run it with --subgoals '
     'parser or task for an agent without ground truth',
     _merge({'sim_node': {'publish_ground_truth': False},
-            'mapping_node': {'local_predictor': 'neural', 'detector': 'learned'},
+            'mapping_node': {'local_predictor': 'neural', 'detector': 'learned',
+                             # type-query sightings for the small-object store and the
+                             # agreement rule of the map (chosen on the held-out train floor
+                             # plans, docs/neural_slam.md)
+                             'detector_sighting_query': LEARNED_SIGHTING_QUERY,
+                             'map_agreement_navigable': LEARNED_MAP_AGREEMENT.navigable,
+                             'map_agreement_objects': LEARNED_MAP_AGREEMENT.objects},
             'exploration_node': {'policy': 'random'},
             'execution_node': {'mask_source': 'learned'}}),
-    {'perception': 'learned (segmenter + Neural SLAM local-map CNN, RGB only)',
+    {'perception': 'learned (segmenter with type-query sightings + Neural SLAM local-map CNN '
+                   'with the agreement rule, RGB only)',
      'exploration': 'random (paper appendix, Ablation I)',
      'navigation': 'planner (waypoints + Dijkstra + horizon search) on the learned map',
      'interaction': "rules (ALFRED's per-type decomposition, reads no ground truth with learned "
