@@ -75,7 +75,7 @@ class SmallObjectStore:
         pose = MapPose(*(int(v) for v in map_pose))
         improved: list[str] = []
         for det in detections:
-            query = getattr(det, 'query', False)
+            query = det.query
             if det.confidence < self.tau and not query:
                 continue
             area = det.area

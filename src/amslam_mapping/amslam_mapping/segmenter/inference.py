@@ -146,7 +146,6 @@ class FrameAnalysis:
                 out.append(Detection(name, mask, float(mass[k] / area[k])))
         return out
 
-
     def sightings(self, class_indices: Sequence[int], threshold: float,
                   min_pixels: int) -> list[Detection]:
         """One type-query region per class of ``class_indices`` whose probability reaches
