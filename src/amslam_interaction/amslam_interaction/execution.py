@@ -95,9 +95,9 @@ from .subgoal_source import Subgoal
 
 HORIZON_UNKNOWN = -1000
 BAD_MASK = 'bad interact mask'
+"""How the simulator's message of an action refused for its mask begins."""
 NEEDS_HELD_OBJECT = frozenset({'PutObject', 'SliceObject'})
 """Actions that cannot succeed with empty hands (``skip_empty_handed``)."""
-"""How the simulator's message of an action refused for its mask begins."""
 NAVIGATIONS = ('planner', 'expert')
 HORIZON_STRATEGIES = ('search', 'random')
 DONE, FAILURES, STEPS, ERROR = 'done', 'failures', 'steps', 'error'

@@ -55,7 +55,6 @@ def floor_plan_filter(text: str) -> frozenset[str]:
     return frozenset(names)
 
 
-
 @dataclass
 class Frames:
     """Frames in memory.
